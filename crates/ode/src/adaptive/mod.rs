@@ -1,0 +1,1 @@
+//! Adaptive time stepping: embedded pairs, error control, dense output, events.

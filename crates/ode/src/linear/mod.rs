@@ -1,0 +1,1 @@
+//! Linear solvers behind one trait: dense LU, sparse direct, conjugate gradients.

@@ -1,0 +1,1 @@
+//! Test problems with exact or reference solutions.
