@@ -29,6 +29,7 @@ pub mod explicit;
 pub mod implicit;
 pub mod linear;
 pub mod mechanical;
+pub mod nonlinear;
 pub mod order_conditions;
 pub mod problems;
 pub mod stepper;

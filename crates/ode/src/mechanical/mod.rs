@@ -81,3 +81,28 @@ pub trait MechanicalSystem {
         let _ = (hook, t, x, v);
     }
 }
+
+/// A mechanical system seen as the first-order system y = (x, v),
+/// y' = (v, M⁻¹F(t, x, v)) (slide "Newton's Second Law": "rewriting them as a
+/// system of first order equations"), so every first-order stepper can run
+/// it. Kinematic degrees of freedom get zero acceleration here; a driver that
+/// must keep them on a prescribed path calls
+/// [`MechanicalSystem::prescribe`] after each step.
+#[derive(Debug, Clone, Copy)]
+pub struct FirstOrder<M>(pub M);
+
+impl<M: MechanicalSystem> crate::OdeSystem for FirstOrder<M> {
+    fn dim(&self) -> usize {
+        2 * self.0.dof()
+    }
+    fn rhs(&self, t: f64, y: &[f64], dydt: &mut [f64]) {
+        let n = self.0.dof();
+        let (x, v) = y.split_at(n);
+        let (dx, dv) = dydt.split_at_mut(n);
+        dx.copy_from_slice(v);
+        self.0.force(t, x, v, dv);
+        for (a, w) in dv.iter_mut().zip(self.0.inv_mass()) {
+            *a *= w;
+        }
+    }
+}

@@ -1,0 +1,2 @@
+//! Benchmarks: adaptive (placeholder until its issue lands).
+fn main() {}

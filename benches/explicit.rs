@@ -1,0 +1,2 @@
+//! Benchmarks: explicit (placeholder until its issue lands).
+fn main() {}

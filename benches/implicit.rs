@@ -1,0 +1,2 @@
+//! Benchmarks: implicit (placeholder until its issue lands).
+fn main() {}

@@ -1,0 +1,2 @@
+//! Benchmarks: newmark (placeholder until its issue lands).
+fn main() {}

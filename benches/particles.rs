@@ -1,0 +1,2 @@
+//! Benchmarks: particles (placeholder until its issue lands).
+fn main() {}

@@ -1,0 +1,2 @@
+//! Nonlinear solvers for implicit stage equations (Newton, modified Newton,
+//! the lecture's one linearize-and-solve variant).
