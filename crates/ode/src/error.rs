@@ -61,6 +61,15 @@ pub enum LinearError {
         /// Backend message.
         reason: String,
     },
+    /// The operator cannot give what this solver needs (e.g. dense entries
+    /// for dense LU, sparse values for sparse LU).
+    #[error("{solver} cannot use this operator: {reason}")]
+    Unsupported {
+        /// Name of the solver.
+        solver: &'static str,
+        /// What is missing.
+        reason: &'static str,
+    },
 }
 
 /// Errors of steppers, drivers, solvers and option validation.
