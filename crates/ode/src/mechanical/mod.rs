@@ -8,6 +8,28 @@
 //! and the system prescribes their path through
 //! [`MechanicalSystem::prescribe`].
 
+pub mod analysis;
+pub mod catalog;
+pub mod driver;
+pub mod lecture;
+pub mod newmark;
+mod solve;
+pub mod symplectic_euler;
+pub mod systems;
+pub mod yoshida;
+
+pub use analysis::{Amplification, SchemeAnalysis, amplification, analyse, critical_omega};
+pub use catalog::{MechEntry, catalog};
+pub use driver::integrate_mechanical;
+pub use lecture::LectureNewmark;
+pub use newmark::{Newmark, NewmarkOptions};
+pub use symplectic_euler::SymplecticEuler;
+pub use yoshida::Yoshida4;
+
+use crate::OdeError;
+use crate::error::{check_dim, check_dt, check_finite};
+use crate::stepper::{Method, StepStats};
+
 /// Where in a step a velocity hook runs (the lecture's "A Newmark Method"
 /// steps 2 and 5: "Modify v in some cases, e.g. collisions").
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -74,6 +96,30 @@ pub trait MechanicalSystem {
         false
     }
 
+    /// Write diag(∂F/∂x) at (t, x, v) into `out` and return `true`, or return
+    /// `false` (the default). Implicit schemes use it for the Jacobi
+    /// preconditioner of their CG solves.
+    fn force_dx_diagonal(&self, t: f64, x: &[f64], v: &[f64], out: &mut [f64]) -> bool {
+        let _ = (t, x, v, out);
+        false
+    }
+
+    /// Write diag(∂F/∂v) at (t, x, v) into `out` and return `true`, or return
+    /// `false` (the default); see [`force_dx_diagonal`](Self::force_dx_diagonal).
+    fn force_dv_diagonal(&self, t: f64, x: &[f64], v: &[f64], out: &mut [f64]) -> bool {
+        let _ = (t, x, v, out);
+        false
+    }
+
+    /// `true` if F(t, x, v) is affine in v (springs plus linear damping):
+    /// then each implicit velocity solve of `lecture_newmark` (and of β = 0
+    /// Newmark) is one linear system and needs no Newton check. The default
+    /// `false` is always safe: Newton then verifies convergence with one more
+    /// force evaluation.
+    fn linear_in_v(&self) -> bool {
+        false
+    }
+
     /// Called by steppers at the points named by [`VelocityHook`]; a
     /// particle system applies collision response here (it may also project
     /// positions back to surfaces). The default does nothing.
@@ -105,4 +151,138 @@ impl<M: MechanicalSystem> crate::OdeSystem for FirstOrder<M> {
             *a *= w;
         }
     }
+}
+
+impl<M: MechanicalSystem + ?Sized> MechanicalSystem for &M {
+    fn dof(&self) -> usize {
+        (**self).dof()
+    }
+    fn inv_mass(&self) -> &[f64] {
+        (**self).inv_mass()
+    }
+    fn force(&self, t: f64, x: &[f64], v: &[f64], f: &mut [f64]) {
+        (**self).force(t, x, v, f)
+    }
+    fn velocity_dependent(&self) -> bool {
+        (**self).velocity_dependent()
+    }
+    fn prescribe(&self, t: f64, x: &mut [f64], v: &mut [f64]) {
+        (**self).prescribe(t, x, v)
+    }
+    fn force_dx(&self, t: f64, x: &[f64], v: &[f64], dx: &[f64], out: &mut [f64]) -> bool {
+        (**self).force_dx(t, x, v, dx, out)
+    }
+    fn force_dv(&self, t: f64, x: &[f64], v: &[f64], dv: &[f64], out: &mut [f64]) -> bool {
+        (**self).force_dv(t, x, v, dv, out)
+    }
+    fn force_dx_diagonal(&self, t: f64, x: &[f64], v: &[f64], out: &mut [f64]) -> bool {
+        (**self).force_dx_diagonal(t, x, v, out)
+    }
+    fn force_dv_diagonal(&self, t: f64, x: &[f64], v: &[f64], out: &mut [f64]) -> bool {
+        (**self).force_dv_diagonal(t, x, v, out)
+    }
+    fn linear_in_v(&self) -> bool {
+        (**self).linear_in_v()
+    }
+    fn modify_velocity(&self, hook: VelocityHook, t: f64, x: &mut [f64], v: &mut [f64]) {
+        (**self).modify_velocity(hook, t, x, v)
+    }
+}
+
+/// A one-step (multivalue) method for x'' = M⁻¹F(t, x, v) that advances x
+/// and v together (slide "Back to our problem...": "a multivalued method"
+/// instead of a generic first-order system).
+///
+/// Generic over the system so concrete systems are monomorphised; with
+/// `M = dyn MechanicalSystem` it is the object-safe form
+/// ([`DynMechStepper`]) that [`catalog()`] hands out. Every implementation:
+/// - owns its workspace, sized in its constructor for `dof` degrees of
+///   freedom, and does not allocate in [`step`](Self::step);
+/// - keeps kinematic degrees of freedom (inverse mass 0) on their path: zero
+///   acceleration, and [`MechanicalSystem::prescribe`] at the new time as the
+///   last act of the step;
+/// - calls [`MechanicalSystem::modify_velocity`] with
+///   [`VelocityHook::EndOfStep`] once the new state is known (the lecture's
+///   scheme also calls [`VelocityHook::HalfStep`] after its step 2).
+///
+/// ```
+/// use ode::mechanical::{MechStepper, MechanicalSystem, SymplecticEuler};
+/// struct Spring;
+/// impl MechanicalSystem for Spring {
+///     fn dof(&self) -> usize { 1 }
+///     fn inv_mass(&self) -> &[f64] { &[1.0] }
+///     fn force(&self, _t: f64, x: &[f64], _v: &[f64], f: &mut [f64]) { f[0] = -x[0]; }
+///     fn velocity_dependent(&self) -> bool { false }
+/// }
+/// let mut s = SymplecticEuler::new(1);
+/// let (mut x, mut v) = ([1.0], [0.0]);
+/// s.step(&Spring, 0.0, 0.1, &mut x, &mut v).unwrap();
+/// // v₁ = v₀ − Δt x₀, x₁ = x₀ + Δt v₁
+/// assert_eq!((x[0], v[0]), (1.0 - 0.01, -0.1));
+/// ```
+pub trait MechStepper<M: MechanicalSystem + ?Sized>: Method {
+    /// Advance (x, v) in place from `t` to `t + dt`.
+    ///
+    /// Errors: [`OdeError::InvalidStep`] for a bad Δt,
+    /// [`OdeError::DimensionMismatch`] when x, v, the inverse masses or the
+    /// system do not match the workspace, [`OdeError::NonFinite`] when the
+    /// new state is not finite, and Newton/linear-solver errors for implicit
+    /// schemes.
+    fn step(
+        &mut self,
+        sys: &M,
+        t: f64,
+        dt: f64,
+        x: &mut [f64],
+        v: &mut [f64],
+    ) -> Result<StepStats, OdeError>;
+
+    /// Forget the values carried between steps (the kept acceleration aₙ).
+    fn reset(&mut self) {}
+}
+
+/// A boxed mechanical stepper over any mechanical system, as
+/// [`catalog()`] builds it.
+pub type DynMechStepper = Box<dyn MechStepper<dyn MechanicalSystem>>;
+
+/// Argument checks shared by every mechanical stepper.
+fn check_step<M: MechanicalSystem + ?Sized>(
+    n: usize,
+    sys: &M,
+    dt: f64,
+    x: &[f64],
+    v: &[f64],
+) -> Result<(), OdeError> {
+    check_dt(dt)?;
+    check_dim("system dof", n, sys.dof())?;
+    check_dim("inverse masses", n, sys.inv_mass().len())?;
+    check_dim("x", n, x.len())?;
+    check_dim("v", n, v.len())
+}
+
+/// Finiteness of the new state, x first.
+fn check_state(t: f64, x: &[f64], v: &[f64]) -> Result<(), OdeError> {
+    check_finite(t, x)?;
+    check_finite(t, v)
+}
+
+/// a = M⁻¹F with exact zeros on kinematic degrees of freedom (a NaN or
+/// infinite force on an infinite mass must not leak in as 0·∞).
+fn accel_from_force(inv_mass: &[f64], f: &[f64], a: &mut [f64]) {
+    for ((a, &w), &f) in a.iter_mut().zip(inv_mass).zip(f) {
+        *a = if w == 0.0 { 0.0 } else { w * f };
+    }
+}
+
+/// Finish a step: the end-of-step hook, then the prescribed path (last, so
+/// no hook can move a kinematic degree of freedom), then the finiteness check.
+fn finish_step<M: MechanicalSystem + ?Sized>(
+    sys: &M,
+    t1: f64,
+    x: &mut [f64],
+    v: &mut [f64],
+) -> Result<(), OdeError> {
+    sys.modify_velocity(VelocityHook::EndOfStep, t1, x, v);
+    sys.prescribe(t1, x, v);
+    check_state(t1, x, v)
 }

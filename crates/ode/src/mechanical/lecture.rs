@@ -1,0 +1,176 @@
+//! The lecture's five-step Newmark scheme with implicit velocity half-steps
+//! (slides "A Newmark Method..." and "Implicit Solve").
+
+use super::solve::{ImplicitOptions, ImplicitSolver};
+use super::{
+    MechStepper, MechanicalSystem, VelocityHook, accel_from_force, check_step, finish_step,
+};
+use crate::OdeError;
+use crate::stepper::{Method, StepStats};
+
+/// The lecture's Newmark method (slide "A Newmark Method..."):
+///
+/// 1. vₙ₊½ = vₙ + (Δt/2) a(tₙ, xₙ, vₙ₊½)
+/// 2. modify vₙ₊½ (hook [`VelocityHook::HalfStep`], e.g. collisions)
+/// 3. xₙ₊₁ = xₙ + Δt vₙ₊½
+/// 4. vₙ₊₁ = vₙ₊½ + (Δt/2) a(tₙ₊₁, xₙ₊₁, vₙ₊₁)
+/// 5. modify vₙ₊₁ (hook [`VelocityHook::EndOfStep`])
+///
+/// Steps 1 and 4 are implicit in v only (slide "Implicit Solve"): with a = M⁻¹F
+/// each is M v − (Δt/2)F(t, x, v) = M v_old, whose Newton matrix
+/// M − (Δt/2)∂F/∂v is SPD for damping forces; it is solved by Jacobi-
+/// preconditioned CG, matrix-free through [`MechanicalSystem::force_dv`]
+/// (finite differences when absent). For F affine in v
+/// ([`MechanicalSystem::linear_in_v`], springs plus linear damping) each
+/// half-step is exactly one linear solve; otherwise Newton iterates. For
+/// velocity-independent F both half-steps are explicit and the scheme is
+/// velocity Verlet (central difference). Positions are explicit, "highly
+/// nonlinear in x" is never solved for: the x-stability limit is that of
+/// central difference, Ω = ωΔt ≤ 2 without damping.
+///
+/// Order (measured in `tests/newmark_order.rs`, least-squares slopes over 6
+/// step sizes): 2 in x and v for velocity-independent forces (velocity
+/// Verlet); 1 in x and v with linear damping, because step 1 evaluates the
+/// damping at (xₙ, vₙ₊½) where the trapezoidal rule would use (xₙ, vₙ), an
+/// O(Δt²) local velocity error. [`Method::order`] reports the general case, 1.
+///
+/// Kinematic degrees of freedom take their prescribed velocity at tₙ + Δt/2
+/// in step 1 and their prescribed state at tₙ₊₁ before step 4.
+///
+/// ```
+/// use ode::{Method, mechanical::{LectureNewmark, MechStepper, MechanicalSystem}};
+/// /// Unit mass, spring and linear damper: F = −x − 0.5 v.
+/// struct Damped;
+/// impl MechanicalSystem for Damped {
+///     fn dof(&self) -> usize { 1 }
+///     fn inv_mass(&self) -> &[f64] { &[1.0] }
+///     fn force(&self, _t: f64, x: &[f64], v: &[f64], f: &mut [f64]) { f[0] = -x[0] - 0.5 * v[0]; }
+///     fn linear_in_v(&self) -> bool { true }
+///     fn force_dv(&self, _t: f64, _x: &[f64], _v: &[f64], dv: &[f64], out: &mut [f64]) -> bool {
+///         out[0] = -0.5 * dv[0];
+///         true
+///     }
+/// }
+/// let mut s = LectureNewmark::new(1);
+/// assert_eq!(s.id(), "lecture_newmark");
+/// let (mut x, mut v) = ([1.0], [0.0]);
+/// let stats = s.step(&Damped, 0.0, 0.1, &mut x, &mut v).unwrap();
+/// assert_eq!(stats.linear_solves, 2); // one CG solve per half-step
+/// // Step 1 by hand: v½ = (Δt/2)(−x₀ − 0.5 v½) ⇒ v½ = −0.05/1.025.
+/// let vh = -0.05 / 1.025;
+/// assert!((x[0] - (1.0 + 0.1 * vh)).abs() < 1e-14);
+/// ```
+#[derive(Debug, Clone)]
+pub struct LectureNewmark {
+    u: Vec<f64>,
+    f: Vec<f64>,
+    vh: Vec<f64>,
+    xs: Vec<f64>,
+    solver: ImplicitSolver,
+}
+
+impl LectureNewmark {
+    /// Workspace for `dof` degrees of freedom, default solver options.
+    pub fn new(dof: usize) -> Self {
+        LectureNewmark {
+            u: vec![0.0; dof],
+            f: vec![0.0; dof],
+            vh: vec![0.0; dof],
+            xs: vec![0.0; dof],
+            solver: ImplicitSolver::new(dof, ImplicitOptions::default()),
+        }
+    }
+
+    /// With explicit Newton/CG options. Errors: [`OdeError::InvalidOption`]
+    /// for a negative or non-finite tolerance or a zero iteration cap.
+    pub fn with_options(dof: usize, opts: ImplicitOptions) -> Result<Self, OdeError> {
+        opts.validate()?;
+        let mut s = Self::new(dof);
+        s.solver = ImplicitSolver::new(dof, opts);
+        Ok(s)
+    }
+
+    /// One velocity half-step v ← v₀ + (Δt/2) a(t, x, v) with v₀ = `self.vh`.
+    fn half_step<M: MechanicalSystem + ?Sized>(
+        &mut self,
+        sys: &M,
+        t: f64,
+        h: f64,
+        x: &[f64],
+        v: &mut [f64],
+    ) -> Result<StepStats, OdeError> {
+        let mut stats = StepStats::default();
+        if sys.velocity_dependent() {
+            // The last half-step's u is the guess: accelerations change by O(Δt).
+            stats += self.solver.solve(
+                sys,
+                t,
+                x,
+                &self.vh,
+                0.0,
+                0.5 * h,
+                sys.linear_in_v(),
+                &mut self.u,
+            )?;
+        } else {
+            sys.force(t, x, &self.vh, &mut self.f);
+            accel_from_force(sys.inv_mass(), &self.f, &mut self.u);
+            stats.rhs_evals += 1;
+        }
+        for ((vi, v0), ui) in v.iter_mut().zip(&self.vh).zip(&self.u) {
+            *vi = v0 + 0.5 * h * ui;
+        }
+        Ok(stats)
+    }
+}
+
+impl Method for LectureNewmark {
+    fn id(&self) -> &str {
+        "lecture_newmark"
+    }
+    fn order(&self) -> u32 {
+        1
+    }
+    fn is_implicit(&self) -> bool {
+        true
+    }
+}
+
+impl<M: MechanicalSystem + ?Sized> MechStepper<M> for LectureNewmark {
+    fn step(
+        &mut self,
+        sys: &M,
+        t: f64,
+        dt: f64,
+        x: &mut [f64],
+        v: &mut [f64],
+    ) -> Result<StepStats, OdeError> {
+        check_step(self.u.len(), sys, dt, x, v)?;
+        let th = t + 0.5 * dt;
+        let t1 = t + dt;
+        // Step 1, with kinematic velocities taken at the half-step time; the
+        // scratch copy of x absorbs the prescribed positions, since step 1
+        // evaluates the force at xₙ.
+        self.vh.copy_from_slice(v);
+        self.xs.copy_from_slice(x);
+        sys.prescribe(th, &mut self.xs, &mut self.vh);
+        let mut stats = self.half_step(sys, t, dt, x, v)?;
+        // Step 2.
+        sys.modify_velocity(VelocityHook::HalfStep, th, x, v);
+        // Step 3.
+        for (xi, vi) in x.iter_mut().zip(v.iter()) {
+            *xi += dt * vi;
+        }
+        sys.prescribe(t1, x, v);
+        // Step 4.
+        self.vh.copy_from_slice(v);
+        stats += self.half_step(sys, t1, dt, x, v)?;
+        // Step 5.
+        finish_step(sys, t1, x, v)?;
+        Ok(stats)
+    }
+
+    fn reset(&mut self) {
+        self.u.fill(0.0);
+    }
+}

@@ -1,0 +1,253 @@
+//! The Newmark β/γ family (slides "Newmark Methods").
+
+use super::solve::{ImplicitOptions, ImplicitSolver};
+use super::{MechStepper, MechanicalSystem, accel_from_force, check_step, finish_step};
+use crate::OdeError;
+use crate::stepper::{Method, StepStats};
+
+/// Options of the implicit Newmark solve (Newton on aₙ₊₁, CG increments).
+pub type NewmarkOptions = ImplicitOptions;
+
+/// Newmark's method (slides "Newmark Methods"):
+///
+/// xₙ₊₁ = xₙ + Δt vₙ + (Δt²/2)[(1 − 2β)aₙ + 2βaₙ₊₁],
+/// vₙ₊₁ = vₙ + Δt[(1 − γ)aₙ + γaₙ₊₁],  aₙ₊₁ = M⁻¹F(tₙ₊₁, xₙ₊₁, vₙ₊₁).
+///
+/// Second order iff γ = ½ (first order otherwise). On x'' = −ω²x it is
+/// unconditionally stable iff 2β ≥ γ ≥ ½; for γ ≥ ½ and β < γ/2 it is stable
+/// for Ω = ωΔt ≤ Ω_c = 1/√(γ/2 − β) (undamped, γ = ½: central difference 2,
+/// Fox–Goodwin √6, linear acceleration 2√3). γ > ½ damps high frequencies
+/// (algorithmically), at the cost of first order.
+///
+/// A multivalue method: the stepper keeps aₙ from the previous step and
+/// reuses it when the next step starts from the very state (t, x, v) it
+/// returned; any other start (first step, [`MechStepper::reset`], a state
+/// changed by the caller or by a velocity hook) recomputes aₙ = M⁻¹F(tₙ, xₙ, vₙ).
+///
+/// Explicit (one force evaluation per step) when β = 0 and F does not depend
+/// on v, or β = γ = 0. Otherwise aₙ₊₁ solves M a = F(tₙ₊₁, x̃ + βΔt²a,
+/// ṽ + γΔt a) with the predictors x̃, ṽ, by Newton with
+/// J = M − βΔt² ∂F/∂x − γΔt ∂F/∂v and CG increments (analytic operators
+/// when the system provides them, finite differences of F otherwise).
+///
+/// ```
+/// use ode::{Method, mechanical::{MechStepper, MechanicalSystem, Newmark}};
+/// struct Spring;
+/// impl MechanicalSystem for Spring {
+///     fn dof(&self) -> usize { 1 }
+///     fn inv_mass(&self) -> &[f64] { &[1.0] }
+///     fn force(&self, _t: f64, x: &[f64], _v: &[f64], f: &mut [f64]) { f[0] = -x[0]; }
+///     fn velocity_dependent(&self) -> bool { false }
+/// }
+/// // Average acceleration (trapezoidal rule) conserves the spring's energy.
+/// let mut s = Newmark::average_acceleration(1);
+/// assert_eq!((s.id(), s.order()), ("average_acceleration", 2));
+/// let (mut x, mut v) = ([1.0], [0.0]);
+/// for _ in 0..100 {
+///     s.step(&Spring, 0.0, 0.5, &mut x, &mut v).unwrap();
+/// }
+/// assert!((x[0] * x[0] + v[0] * v[0] - 1.0).abs() < 1e-9);
+/// ```
+#[derive(Debug, Clone)]
+pub struct Newmark {
+    id: &'static str,
+    beta: f64,
+    gamma: f64,
+    a: Vec<f64>,
+    a_new: Vec<f64>,
+    f: Vec<f64>,
+    x_pred: Vec<f64>,
+    v_pred: Vec<f64>,
+    // The state aₙ belongs to, to tell a continued run from a new start.
+    kept_t: f64,
+    kept_x: Vec<f64>,
+    kept_v: Vec<f64>,
+    kept: bool,
+    solver: ImplicitSolver,
+}
+
+impl Newmark {
+    /// Newmark(β, γ) for `dof` degrees of freedom, id `newmark`, default
+    /// options. Errors: [`OdeError::InvalidOption`] unless β ≥ 0 and γ ≥ 0
+    /// are finite.
+    pub fn new(beta: f64, gamma: f64, dof: usize) -> Result<Self, OdeError> {
+        Self::with_options(beta, gamma, dof, NewmarkOptions::default())
+    }
+
+    /// Newmark(β, γ) with explicit solver options.
+    pub fn with_options(
+        beta: f64,
+        gamma: f64,
+        dof: usize,
+        opts: NewmarkOptions,
+    ) -> Result<Self, OdeError> {
+        for (name, v) in [("beta", beta), ("gamma", gamma)] {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(OdeError::InvalidOption {
+                    name,
+                    value: v.to_string(),
+                    allowed: "finite and ≥ 0",
+                });
+            }
+        }
+        opts.validate()?;
+        Ok(Self::build("newmark", beta, gamma, dof, opts))
+    }
+
+    fn build(id: &'static str, beta: f64, gamma: f64, dof: usize, opts: NewmarkOptions) -> Self {
+        Newmark {
+            id,
+            beta,
+            gamma,
+            a: vec![0.0; dof],
+            a_new: vec![0.0; dof],
+            f: vec![0.0; dof],
+            x_pred: vec![0.0; dof],
+            v_pred: vec![0.0; dof],
+            kept_t: f64::NAN,
+            kept_x: vec![0.0; dof],
+            kept_v: vec![0.0; dof],
+            kept: false,
+            solver: ImplicitSolver::new(dof, opts),
+        }
+    }
+
+    /// The constant-acceleration equations, β = γ = 0 (slide "Back to our
+    /// problem..."): piecewise-quadratic x, piecewise-linear v. Explicit,
+    /// order 1; the energy of an undamped oscillator grows every step
+    /// (spectral radius > 1 for every Ω > 0).
+    pub fn constant_acceleration(dof: usize) -> Self {
+        Self::build("constant_acceleration", 0.0, 0.0, dof, Default::default())
+    }
+
+    /// Central difference / velocity Verlet, β = 0, γ = ½. Order 2,
+    /// explicit for velocity-independent forces, stable for Ω ≤ 2.
+    pub fn central_difference(dof: usize) -> Self {
+        Self::build("central_difference", 0.0, 0.5, dof, Default::default())
+    }
+
+    /// Average acceleration, β = ¼, γ = ½: the trapezoidal rule (slide
+    /// "Newmark Methods": "Trapezoidal Rule when β = 1/4"). Order 2,
+    /// unconditionally stable, no algorithmic damping.
+    pub fn average_acceleration(dof: usize) -> Self {
+        Self::build("average_acceleration", 0.25, 0.5, dof, Default::default())
+    }
+
+    /// Linear acceleration, β = 1/6, γ = ½. Order 2, stable for Ω ≤ 2√3.
+    pub fn linear_acceleration(dof: usize) -> Self {
+        Self::build(
+            "linear_acceleration",
+            1.0 / 6.0,
+            0.5,
+            dof,
+            Default::default(),
+        )
+    }
+
+    /// Fox–Goodwin, β = 1/12, γ = ½. Order 2 (fourth-order period error),
+    /// stable for Ω ≤ √6.
+    pub fn fox_goodwin(dof: usize) -> Self {
+        Self::build("fox_goodwin", 1.0 / 12.0, 0.5, dof, Default::default())
+    }
+
+    /// Dissipative Newmark, γ = 0.6, β = (γ + ½)²/4 = 0.3025. Order 1,
+    /// unconditionally stable, with algorithmic damping growing with Ω.
+    pub fn newmark_dissipative(dof: usize) -> Self {
+        Self::build("newmark_dissipative", 0.3025, 0.6, dof, Default::default())
+    }
+
+    /// β.
+    pub fn beta(&self) -> f64 {
+        self.beta
+    }
+
+    /// γ.
+    pub fn gamma(&self) -> f64 {
+        self.gamma
+    }
+
+    /// Whether a step solves equations for this system.
+    fn needs_solve<M: MechanicalSystem + ?Sized>(&self, sys: &M) -> bool {
+        self.beta != 0.0 || (self.gamma != 0.0 && sys.velocity_dependent())
+    }
+}
+
+impl Method for Newmark {
+    fn id(&self) -> &str {
+        self.id
+    }
+    fn order(&self) -> u32 {
+        if self.gamma == 0.5 { 2 } else { 1 }
+    }
+    /// `true` when β ≠ 0; with β = 0, γ ≠ 0 a step also solves (linearly in
+    /// aₙ₊₁) for velocity-dependent forces.
+    fn is_implicit(&self) -> bool {
+        self.beta != 0.0
+    }
+}
+
+impl<M: MechanicalSystem + ?Sized> MechStepper<M> for Newmark {
+    fn step(
+        &mut self,
+        sys: &M,
+        t: f64,
+        dt: f64,
+        x: &mut [f64],
+        v: &mut [f64],
+    ) -> Result<StepStats, OdeError> {
+        check_step(self.a.len(), sys, dt, x, v)?;
+        // Time within round-off: drivers compute tₙ = t₀ + nΔt, not t + Δt.
+        let same_t = (t - self.kept_t).abs() <= 1e-12 * t.abs().max(1.0);
+        let continued = self.kept && same_t && x == self.kept_x && v == self.kept_v;
+        self.kept = false;
+        let mut stats = StepStats::default();
+        if !continued {
+            sys.force(t, x, v, &mut self.f);
+            accel_from_force(sys.inv_mass(), &self.f, &mut self.a);
+            stats.rhs_evals += 1;
+        }
+        let (b, g) = (self.beta, self.gamma);
+        for i in 0..x.len() {
+            self.x_pred[i] = x[i] + dt * v[i] + dt * dt * (0.5 - b) * self.a[i];
+            self.v_pred[i] = v[i] + dt * (1.0 - g) * self.a[i];
+        }
+        let t1 = t + dt;
+        sys.prescribe(t1, &mut self.x_pred, &mut self.v_pred);
+        if self.needs_solve(sys) {
+            // aₙ is the Newton guess: the acceleration changes by O(Δt).
+            self.a_new.copy_from_slice(&self.a);
+            let linear = b == 0.0 && sys.linear_in_v();
+            stats += self.solver.solve(
+                sys,
+                t1,
+                &self.x_pred,
+                &self.v_pred,
+                b * dt * dt,
+                g * dt,
+                linear,
+                &mut self.a_new,
+            )?;
+        } else {
+            sys.force(t1, &self.x_pred, &self.v_pred, &mut self.f);
+            accel_from_force(sys.inv_mass(), &self.f, &mut self.a_new);
+            stats.rhs_evals += 1;
+        }
+        for i in 0..x.len() {
+            x[i] = self.x_pred[i] + b * dt * dt * self.a_new[i];
+            v[i] = self.v_pred[i] + g * dt * self.a_new[i];
+        }
+        std::mem::swap(&mut self.a, &mut self.a_new);
+        // Snapshot before the hook: if it changes v (a collision), the next
+        // step sees a different state and recomputes aₙ, since F may depend on v.
+        self.kept_t = t1;
+        self.kept_x.copy_from_slice(x);
+        self.kept_v.copy_from_slice(v);
+        finish_step(sys, t1, x, v)?;
+        self.kept = true;
+        Ok(stats)
+    }
+
+    fn reset(&mut self) {
+        self.kept = false;
+    }
+}
