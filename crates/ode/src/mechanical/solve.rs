@@ -285,7 +285,10 @@ impl ImplicitSolver {
                     residual: res,
                 });
             }
-            if iters > 0 && res <= self.opts.newton_atol + self.opts.newton_rtol * umax {
+            // Tested before the first solve too: a state decayed to nothing
+            // (a dissipative scheme after many steps) needs no CG on
+            // subnormal numbers, whose curvatures underflow to 0.
+            if res <= self.opts.newton_atol + self.opts.newton_rtol * umax {
                 break;
             }
             if iters == 0 {
