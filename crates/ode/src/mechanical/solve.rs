@@ -25,7 +25,9 @@ pub struct ImplicitOptions {
     /// maxᵢ |(Fᵢ − Mᵢuᵢ)/Mᵢ|, is ≤ `newton_atol + newton_rtol·max|u|`.
     /// Default 1e-10.
     pub newton_rtol: f64,
-    /// Absolute part of the Newton test (acceleration units). Default 1e-12.
+    /// Absolute part of the Newton test (acceleration units). Default
+    /// 1e-150: only a floor below which CG's squared norms would underflow,
+    /// so the test is relative at every physically meaningful scale.
     pub newton_atol: f64,
     /// Newton iteration cap. Default 20.
     pub newton_max_iters: usize,
@@ -39,7 +41,7 @@ impl Default for ImplicitOptions {
     fn default() -> Self {
         ImplicitOptions {
             newton_rtol: 1e-10,
-            newton_atol: 1e-12,
+            newton_atol: 1e-150,
             newton_max_iters: 20,
             cg_rel_tol: 1e-12,
             cg_max_iters: 10_000,
