@@ -22,8 +22,9 @@ use crate::{LinearError, OdeError};
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ImplicitOptions {
     /// Newton stops when the residual in acceleration units,
-    /// maxᵢ |(Fᵢ − Mᵢuᵢ)/Mᵢ|, is ≤ `newton_atol + newton_rtol·max|u|`.
-    /// Default 1e-10.
+    /// maxᵢ |(Fᵢ − Mᵢuᵢ)/Mᵢ|, is ≤ `newton_atol + newton_rtol·max|u|`, or
+    /// when an increment δu changes x and v (by cₓδu, c_vδu) by at most
+    /// `newton_rtol` of their size (plus `newton_atol`). Default 1e-10.
     pub newton_rtol: f64,
     /// Absolute part of the Newton test (acceleration units). Default
     /// 1e-150: only a floor below which CG's squared norms would underflow,
@@ -336,10 +337,23 @@ impl ImplicitSolver {
             stats.linear_solves += 1;
             stats.cg_iters += info.iterations as u64;
             stats.newton_iters += 1;
+            let mut dmax = 0.0f64;
             for (ui, di) in u.iter_mut().zip(&self.du) {
                 *ui += di;
+                dmax = dmax.max(di.abs());
             }
             iters += 1;
+            // An increment that moves the state (x by cₓδu, v by c_vδu) by
+            // less than rtol of its size also ends Newton. The residual of a
+            // stiff network has a round-off floor ~ ω²_max·ε·|x| (positions
+            // known to ε), which can sit above rtol·|u| while the state it
+            // determines is already exact to round-off.
+            let xs = self.xt.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+            let vs = self.vt.iter().fold(cv * umax, |m, v| m.max(v.abs()));
+            let (rt, at) = (self.opts.newton_rtol, self.opts.newton_atol);
+            if cx * dmax <= rt * xs + at && cv * dmax <= rt * vs + at {
+                break;
+            }
             // A finite-difference matrix is only √ε-accurate even for affine F,
             // so then Newton goes on to its convergence test.
             if linear && !used_fd {
