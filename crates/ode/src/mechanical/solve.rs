@@ -32,7 +32,7 @@ pub struct ImplicitOptions {
     pub newton_atol: f64,
     /// Newton iteration cap. Default 20.
     pub newton_max_iters: usize,
-    /// CG relative residual tolerance for each Newton increment. Default 1e-12.
+    /// CG relative residual tolerance for each Newton increment. Default 1e-10.
     pub cg_rel_tol: f64,
     /// CG iteration cap per solve. Default 10 000.
     pub cg_max_iters: usize,
@@ -44,7 +44,7 @@ impl Default for ImplicitOptions {
             newton_rtol: 1e-10,
             newton_atol: 1e-150,
             newton_max_iters: 20,
-            cg_rel_tol: 1e-12,
+            cg_rel_tol: 1e-10,
             cg_max_iters: 10_000,
         }
     }

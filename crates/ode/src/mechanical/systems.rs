@@ -237,7 +237,8 @@ impl SpringGrid {
 /// d = xᵢ − xⱼ and L = |d|.
 fn geometry(x: &[f64], s: &Spring) -> ([f64; 2], f64) {
     let d = [x[2 * s.i] - x[2 * s.j], x[2 * s.i + 1] - x[2 * s.j + 1]];
-    (d, d[0].hypot(d[1]))
+    // Not hypot: no overflow risk at grid scales, and sqrt is several times faster.
+    (d, (d[0] * d[0] + d[1] * d[1]).sqrt())
 }
 
 fn pair(y: &[f64], s: &Spring) -> [f64; 2] {
