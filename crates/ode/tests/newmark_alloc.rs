@@ -8,7 +8,7 @@ use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 
 use ode::mechanical::systems::{DampedOscillator, SpringGrid};
-use ode::mechanical::{DynMechStepper, MechanicalSystem, Newmark, catalog};
+use ode::mechanical::{DynMechStepper, LectureNewmark, MechanicalSystem, Newmark, catalog};
 
 struct Counting;
 
@@ -95,4 +95,29 @@ fn steps_do_not_allocate() {
     // The pinned top row must stay at rest.
     v[..10].fill(0.0);
     check(&grid, &x, &v, 1e-3);
+
+    // Sparse LU paths: faer's numeric storage is sized by the warm-up step.
+    let sparse: Vec<DynMechStepper> = vec![
+        Box::new(
+            Newmark::average_acceleration(grid.dof())
+                .use_sparse_lu(&grid)
+                .unwrap(),
+        ),
+        Box::new(
+            LectureNewmark::new(grid.dof())
+                .use_sparse_lu(&grid)
+                .unwrap(),
+        ),
+    ];
+    let sys: &(dyn MechanicalSystem + 'static) = &grid;
+    for mut s in sparse {
+        let (mut xs, mut vs) = (x.clone(), v.clone());
+        s.step(sys, 0.0, 1e-3, &mut xs, &mut vs).unwrap();
+        let before = allocs();
+        for k in 1..11 {
+            s.step(sys, k as f64 * 1e-3, 1e-3, &mut xs, &mut vs)
+                .unwrap();
+        }
+        assert_eq!(allocs() - before, 0, "{} with sparse LU", s.id());
+    }
 }

@@ -107,6 +107,13 @@ fn indefinite_newton_matrix_is_reported_as_not_spd() {
             out[1] = 100.0 * d[1];
             true
         }
+        fn force_jacobian_pattern(&self) -> Option<Vec<(usize, usize)>> {
+            Some(vec![(0, 0), (1, 1)])
+        }
+        fn force_dx_values(&self, _t: f64, _x: &[f64], _v: &[f64], vals: &mut [f64]) -> bool {
+            vals.fill(100.0);
+            true
+        }
     }
     let mut s = Newmark::average_acceleration(2);
     // m − βΔt²k = 1 − 0.25·1·100 < 0.
@@ -118,6 +125,33 @@ fn indefinite_newton_matrix_is_reported_as_not_spd() {
         }) => assert_eq!(t, 3.0),
         other => panic!("{other:?}"),
     }
+    // Sparse LU needs no definiteness: a = 100 x with x = x̃ + ¼a gives
+    // a = 100 x̃ / (1 − 25) exactly.
+    let mut s = Newmark::average_acceleration(2)
+        .use_sparse_lu(&Repel)
+        .unwrap();
+    let (mut x, mut v) = ([1.0, 0.5], [0.0, 0.0]);
+    s.step(&Repel, 2.0, 1.0, &mut x, &mut v).unwrap();
+    // x̃ = x₀ + ¼·a₀ with a₀ = 100 x₀, so x₁ = x̃ + ¼a₁ = x̃(1 + 25/(−24)).
+    for (x1, x0) in x.iter().zip([1.0, 0.5]) {
+        let xt = x0 + 0.25 * 100.0 * x0;
+        assert!(
+            (x1 - xt * (1.0 - 25.0 / 24.0)).abs() < 1e-12 * xt.abs(),
+            "{x1}"
+        );
+    }
+}
+
+#[test]
+fn sparse_lu_without_a_pattern_is_unsupported() {
+    let r = Newmark::average_acceleration(1).use_sparse_lu(&Cubic(1.0));
+    assert!(matches!(r, Err(OdeError::Unsupported { .. })), "{r:?}");
+    let osc = DampedOscillator::new(1.0, 0.0, 1.0);
+    let r = LectureNewmark::new(2).use_sparse_lu(&osc);
+    assert!(
+        matches!(r, Err(OdeError::DimensionMismatch { .. })),
+        "{r:?}"
+    );
 }
 
 struct Cubic(f64);

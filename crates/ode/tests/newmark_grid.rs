@@ -107,3 +107,94 @@ fn damped_grid_loses_energy_under_implicit_schemes() {
         assert!(cg > 200, "{}: {cg} CG iterations", s.id());
     }
 }
+
+/// The assembled sparse Jacobians equal the operators applied to unit
+/// vectors, entry by entry (duplicates summed).
+#[test]
+fn assembled_jacobians_match_the_operators() {
+    let g = SpringGrid::new(3, 1.0, 300.0, 1.5, 9.81);
+    let (mut x, _) = g.rest_state();
+    let m = x.len();
+    let v: Vec<f64> = (0..m).map(|i| ((i * 7 % 5) as f64 - 2.0) * 0.3).collect();
+    for (i, xi) in x.iter_mut().enumerate() {
+        *xi += 0.02 * ((i * 3 % 7) as f64 - 3.0);
+    }
+    let pattern = g.force_jacobian_pattern().unwrap();
+    for along_x in [true, false] {
+        let mut vals = vec![0.0; pattern.len()];
+        let ok = if along_x {
+            g.force_dx_values(0.0, &x, &v, &mut vals)
+        } else {
+            g.force_dv_values(0.0, &x, &v, &mut vals)
+        };
+        assert!(ok);
+        let mut dense = vec![0.0; m * m];
+        for (&(i, j), a) in pattern.iter().zip(&vals) {
+            dense[i * m + j] += a;
+        }
+        let mut col = vec![0.0; m];
+        for j in 0..m {
+            let mut e = vec![0.0; m];
+            e[j] = 1.0;
+            if along_x {
+                g.force_dx(0.0, &x, &v, &e, &mut col);
+            } else {
+                g.force_dv(0.0, &x, &v, &e, &mut col);
+            }
+            for i in 0..m {
+                let d = dense[i * m + j];
+                assert!(
+                    (d - col[i]).abs() < 1e-10 * (1.0 + d.abs()),
+                    "({i},{j}) {d} vs {}",
+                    col[i]
+                );
+            }
+        }
+    }
+}
+
+/// Sparse LU and CG solve the same Newton systems: trajectories agree to
+/// the solver tolerances, and each path reports its own work.
+#[test]
+fn sparse_lu_and_cg_paths_agree() {
+    let g = SpringGrid::new(6, 1.0, 800.0, 2.0, 9.81);
+    let dof = g.dof();
+    type Boxed = Box<dyn MechStepper<SpringGrid>>;
+    let pairs: Vec<(Boxed, Boxed)> = vec![
+        (
+            Box::new(Newmark::average_acceleration(dof)),
+            Box::new(
+                Newmark::average_acceleration(dof)
+                    .use_sparse_lu(&g)
+                    .unwrap(),
+            ),
+        ),
+        (
+            Box::new(LectureNewmark::new(dof)),
+            Box::new(LectureNewmark::new(dof).use_sparse_lu(&g).unwrap()),
+        ),
+    ];
+    for (mut cg, mut lu) in pairs {
+        let (mut xa, mut va) = g.rest_state();
+        let (mut xb, mut vb) = g.rest_state();
+        let (mut wa, mut wb) = (ode::StepStats::default(), ode::StepStats::default());
+        for k in 0..40 {
+            let t = k as f64 * 2e-3;
+            wa += cg.step(&g, t, 2e-3, &mut xa, &mut va).unwrap();
+            wb += lu.step(&g, t, 2e-3, &mut xb, &mut vb).unwrap();
+        }
+        let dx = xa
+            .iter()
+            .zip(&xb)
+            .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+        let dv = va
+            .iter()
+            .zip(&vb)
+            .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+        assert!(dx < 1e-8 && dv < 1e-6, "{}: dx {dx:e}, dv {dv:e}", cg.id());
+        assert!(wa.cg_iters > 0 && wa.factorizations == 0, "{wa:?}");
+        assert!(wb.cg_iters == 0 && wb.factorizations > 0, "{wb:?}");
+        // The grid did sag under gravity.
+        assert!(xa[xa.len() - 1] < -1e-4, "{}", xa[xa.len() - 1]);
+    }
+}

@@ -187,7 +187,7 @@ fn a_hook_that_changes_v_invalidates_the_kept_acceleration() {
         }
         fn modify_velocity(&self, _h: VelocityHook, _t: f64, x: &mut [f64], v: &mut [f64]) {
             if x[0] < 0.0 && v[0] < 0.0 {
-                v[0] = -0.8 * v[0];
+                v[0] *= -0.8;
             }
         }
     }

@@ -28,11 +28,20 @@ use crate::stepper::{Method, StepStats};
 /// nonlinear in x" is never solved for: the x-stability limit is that of
 /// central difference, Ω = ωΔt ≤ 2 without damping.
 ///
-/// Order (measured in `tests/newmark_order.rs`, least-squares slopes over 6
-/// step sizes): 2 in x and v for velocity-independent forces (velocity
-/// Verlet); 1 in x and v with linear damping, because step 1 evaluates the
-/// damping at (xₙ, vₙ₊½) where the trapezoidal rule would use (xₙ, vₙ), an
-/// O(Δt²) local velocity error. [`Method::order`] reports the general case, 1.
+/// Order (measured in `tests/newmark_order.rs`: least-squares slopes over 6
+/// step sizes, 120 to 3840 steps over t ∈ [0, 3], on x'' = −4x − 4ζx' from
+/// (1, 0.7)): without damping 2.000 in x and 2.000 in v (it is velocity
+/// Verlet); with linear damping ζ = 0.1, 0.974 in x and 0.974 in v, i.e.
+/// first order, because step 1 evaluates the damping at (xₙ, vₙ₊½) where
+/// the trapezoidal rule would use (xₙ, vₙ), an O(Δt²) local velocity error.
+/// [`Method::order`] reports the general case, 1.
+///
+/// Stability on x'' = −ω²x − 2ζωx' (measured by
+/// [`crate::mechanical::analysis::critical_omega`]): Ω_c = 2 without damping,
+/// growing with it: 2.11 at ζ = 0.1, 2.83 at ζ = 0.5, 8.05 at ζ = 2, since
+/// the damping is treated implicitly (central difference stays at 2 for
+/// every ζ). On the stiff damped grid of `benches/newmark.rs` this gives a 2
+/// to 3 times larger stable Δt than central difference.
 ///
 /// Kinematic degrees of freedom take their prescribed velocity at tₙ + Δt/2
 /// in step 1 and their prescribed state at tₙ₊₁ before step 4.
@@ -60,7 +69,7 @@ use crate::stepper::{Method, StepStats};
 /// let vh = -0.05 / 1.025;
 /// assert!((x[0] - (1.0 + 0.1 * vh)).abs() < 1e-14);
 /// ```
-#[derive(Debug, Clone)]
+#[derive(Debug)]
 pub struct LectureNewmark {
     u: Vec<f64>,
     f: Vec<f64>,
@@ -88,6 +97,20 @@ impl LectureNewmark {
         let mut s = Self::new(dof);
         s.solver = ImplicitSolver::new(dof, opts);
         Ok(s)
+    }
+
+    /// Solve the half-steps with sparse LU on M − (Δt/2)∂F/∂v assembled from
+    /// the system's sparse Jacobians instead of CG (see
+    /// [`crate::mechanical::Newmark::use_sparse_lu`]). Errors:
+    /// [`OdeError::Unsupported`] without a pattern,
+    /// [`OdeError::DimensionMismatch`] for a system of another size.
+    pub fn use_sparse_lu<M: MechanicalSystem + ?Sized>(
+        mut self,
+        sys: &M,
+    ) -> Result<Self, OdeError> {
+        crate::error::check_dim("system dof", self.u.len(), sys.dof())?;
+        self.solver = ImplicitSolver::with_sparse_lu(sys, self.solver.opts, "lecture_newmark")?;
+        Ok(self)
     }
 
     /// One velocity half-step v ← v₀ + (Δt/2) a(t, x, v) with v₀ = `self.vh`.

@@ -7,6 +7,38 @@
 //! kinematic ("infinite mass", slide "Particle Motion"): no force moves them,
 //! and the system prescribes their path through
 //! [`MechanicalSystem::prescribe`].
+//!
+//! The schemes, all [`MechStepper`]s listed by [`catalog()`] (ids in
+//! brackets):
+//! - [`Newmark`] (slides "Newmark Methods"): the constant-acceleration
+//!   equations (`constant_acceleration`, β = γ = 0), central difference
+//!   (`central_difference`, 0, ½), average acceleration
+//!   (`average_acceleration`, ¼, ½), linear acceleration
+//!   (`linear_acceleration`, 1/6, ½), Fox–Goodwin (`fox_goodwin`, 1/12, ½),
+//!   `newmark_dissipative` (0.3025, 0.6), and any β, γ (`newmark`);
+//! - [`SymplecticEuler`] (`symplectic_euler`) and [`Yoshida4`] (`yoshida4`);
+//! - [`LectureNewmark`] (`lecture_newmark`, slides "A Newmark Method..." and
+//!   "Implicit Solve"): implicit velocity half-steps solved by CG, with the
+//!   velocity hooks of its steps 2 and 5.
+//!
+//! [`analysis`] gives each scheme's amplification matrix on
+//! x'' = −ω²x − 2ζωx', its spectral radius, critical Ω = ωΔt, period error
+//! and algorithmic damping. [`systems`] has the damped oscillator and a
+//! stiff 2-D mass–spring grid.
+//!
+//! ```
+//! use ode::mechanical::{catalog, MechanicalSystem, systems::DampedOscillator};
+//! let osc = DampedOscillator::new(1.0, 0.05, 1.0);
+//! for e in catalog() {
+//!     let mut s = (e.build)(1).unwrap();
+//!     let (mut x, mut v) = ([1.0], [0.0]);
+//!     for k in 0..10 {
+//!         s.step(&osc as &dyn MechanicalSystem, k as f64 * 0.1, 0.1, &mut x, &mut v).unwrap();
+//!     }
+//!     let (xe, _) = osc.exact(1.0, 1.0, 0.0);
+//!     assert!((x[0] - xe).abs() < 0.05, "{}", e.id);
+//! }
+//! ```
 
 pub mod analysis;
 pub mod catalog;
@@ -111,6 +143,29 @@ pub trait MechanicalSystem {
         false
     }
 
+    /// The sparsity pattern shared by the assembled ∂F/∂x and ∂F/∂v, as
+    /// (row, column) pairs (duplicates are summed), if the system can
+    /// assemble them; `None` (the default) otherwise. Called once, when an
+    /// implicit stepper with a sparse direct solver is built.
+    fn force_jacobian_pattern(&self) -> Option<Vec<(usize, usize)>> {
+        None
+    }
+
+    /// Write the values of ∂F/∂x at (t, x, v) in the order of
+    /// [`force_jacobian_pattern`](Self::force_jacobian_pattern) and return
+    /// `true`, or return `false` (the default).
+    fn force_dx_values(&self, t: f64, x: &[f64], v: &[f64], values: &mut [f64]) -> bool {
+        let _ = (t, x, v, values);
+        false
+    }
+
+    /// Write the values of ∂F/∂v, like
+    /// [`force_dx_values`](Self::force_dx_values).
+    fn force_dv_values(&self, t: f64, x: &[f64], v: &[f64], values: &mut [f64]) -> bool {
+        let _ = (t, x, v, values);
+        false
+    }
+
     /// `true` if F(t, x, v) is affine in v (springs plus linear damping):
     /// then each implicit velocity solve of `lecture_newmark` (and of β = 0
     /// Newmark) is one linear system and needs no Newton check. The default
@@ -181,6 +236,15 @@ impl<M: MechanicalSystem + ?Sized> MechanicalSystem for &M {
     fn force_dv_diagonal(&self, t: f64, x: &[f64], v: &[f64], out: &mut [f64]) -> bool {
         (**self).force_dv_diagonal(t, x, v, out)
     }
+    fn force_jacobian_pattern(&self) -> Option<Vec<(usize, usize)>> {
+        (**self).force_jacobian_pattern()
+    }
+    fn force_dx_values(&self, t: f64, x: &[f64], v: &[f64], values: &mut [f64]) -> bool {
+        (**self).force_dx_values(t, x, v, values)
+    }
+    fn force_dv_values(&self, t: f64, x: &[f64], v: &[f64], values: &mut [f64]) -> bool {
+        (**self).force_dv_values(t, x, v, values)
+    }
     fn linear_in_v(&self) -> bool {
         (**self).linear_in_v()
     }
@@ -242,7 +306,9 @@ pub trait MechStepper<M: MechanicalSystem + ?Sized>: Method {
 }
 
 /// A boxed mechanical stepper over any mechanical system, as
-/// [`catalog()`] builds it.
+/// [`catalog()`] builds it. The system behind `dyn MechanicalSystem` is
+/// `'static` (it owns its data); a generic caller writes
+/// `&(dyn MechanicalSystem + 'static)`.
 pub type DynMechStepper = Box<dyn MechStepper<dyn MechanicalSystem>>;
 
 /// Argument checks shared by every mechanical stepper.

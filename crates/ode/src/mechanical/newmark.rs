@@ -48,7 +48,7 @@ pub type NewmarkOptions = ImplicitOptions;
 /// }
 /// assert!((x[0] * x[0] + v[0] * v[0] - 1.0).abs() < 1e-9);
 /// ```
-#[derive(Debug, Clone)]
+#[derive(Debug)]
 pub struct Newmark {
     id: &'static str,
     beta: f64,
@@ -154,6 +154,30 @@ impl Newmark {
     /// unconditionally stable, with algorithmic damping growing with Ω.
     pub fn newmark_dissipative(dof: usize) -> Self {
         Self::build("newmark_dissipative", 0.3025, 0.6, dof, Default::default())
+    }
+
+    /// Solve Newton's equations with sparse LU on J = M − βΔt²∂F/∂x −
+    /// γΔt∂F/∂v assembled from the system's sparse Jacobians
+    /// ([`MechanicalSystem::force_jacobian_pattern`]) instead of matrix-free
+    /// CG: for Newton matrices that are not SPD (negative stiffness,
+    /// non-symmetric forces). Errors: [`OdeError::Unsupported`] if `sys` has
+    /// no pattern, [`OdeError::DimensionMismatch`] if its size differs.
+    ///
+    /// ```
+    /// use ode::mechanical::{MechStepper, Newmark, systems::DampedOscillator};
+    /// let osc = DampedOscillator::new(3.0, 0.1, 2.0);
+    /// let mut s = Newmark::average_acceleration(1).use_sparse_lu(&osc).unwrap();
+    /// let (mut x, mut v) = ([1.0], [0.0]);
+    /// let st = s.step(&osc, 0.0, 0.1, &mut x, &mut v).unwrap();
+    /// assert!(st.factorizations >= 1 && st.cg_iters == 0);
+    /// ```
+    pub fn use_sparse_lu<M: MechanicalSystem + ?Sized>(
+        mut self,
+        sys: &M,
+    ) -> Result<Self, OdeError> {
+        crate::error::check_dim("system dof", self.a.len(), sys.dof())?;
+        self.solver = ImplicitSolver::with_sparse_lu(sys, self.solver.opts, self.id)?;
+        Ok(self)
     }
 
     /// β.

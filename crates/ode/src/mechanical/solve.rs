@@ -13,7 +13,7 @@
 //! direction when the system does not provide them.
 
 use super::MechanicalSystem;
-use crate::linear::{Cg, CgParams, LinearOperator};
+use crate::linear::{Cg, CgParams, LinearOperator, LinearSolver, SparseLu};
 use crate::stepper::StepStats;
 use crate::{LinearError, OdeError};
 
@@ -78,7 +78,7 @@ impl ImplicitOptions {
 }
 
 /// Workspace of the implicit solve.
-#[derive(Debug, Clone)]
+#[derive(Debug)]
 pub(crate) struct ImplicitSolver {
     pub(crate) opts: ImplicitOptions,
     cg: Cg,
@@ -92,6 +92,104 @@ pub(crate) struct ImplicitSolver {
     op_xp: Vec<f64>,
     op_vp: Vec<f64>,
     op_fp: Vec<f64>,
+    sparse: Option<Box<SparseNewton>>,
+}
+
+/// Assembled Newton matrix J = M − cₓK − c_vC and its sparse LU.
+#[derive(Debug)]
+struct SparseNewton {
+    lu: SparseLu,
+    /// The n diagonal entries first, then the system's pattern.
+    pattern: Vec<(usize, usize)>,
+    values: Vec<f64>,
+    kvals: Vec<f64>,
+    cvals: Vec<f64>,
+    method: String,
+}
+
+/// A borrowed coordinate-form matrix for the sparse solver.
+struct Assembled<'a> {
+    n: usize,
+    pattern: &'a [(usize, usize)],
+    values: &'a [f64],
+}
+
+impl LinearOperator for Assembled<'_> {
+    fn dim(&self) -> usize {
+        self.n
+    }
+    fn apply(&self, x: &[f64], y: &mut [f64]) {
+        y.fill(0.0);
+        for (&(i, j), v) in self.pattern.iter().zip(self.values) {
+            y[i] += v * x[j];
+        }
+    }
+    fn diagonal(&self, d: &mut [f64]) -> bool {
+        d.fill(0.0);
+        for (&(i, j), v) in self.pattern.iter().zip(self.values) {
+            if i == j {
+                d[i] += v;
+            }
+        }
+        true
+    }
+    fn sparse_values(&self, values: &mut [f64]) -> bool {
+        values.copy_from_slice(self.values);
+        true
+    }
+}
+
+impl SparseNewton {
+    /// Assemble J at (t, x, v), factor it, and solve J δ = r into `du`.
+    #[allow(clippy::too_many_arguments)]
+    fn solve<M: MechanicalSystem + ?Sized>(
+        &mut self,
+        sys: &M,
+        t: f64,
+        x: &[f64],
+        v: &[f64],
+        cx: f64,
+        cv: f64,
+        r: &[f64],
+        du: &mut [f64],
+    ) -> Result<(), OdeError> {
+        let w = sys.inv_mass();
+        let n = w.len();
+        let missing = |what: &str| OdeError::Unsupported {
+            method: self.method.clone(),
+            reason: format!("sparse LU needs MechanicalSystem::{what}"),
+        };
+        self.kvals.fill(0.0);
+        self.cvals.fill(0.0);
+        if cx != 0.0 && !sys.force_dx_values(t, x, v, &mut self.kvals) {
+            return Err(missing("force_dx_values"));
+        }
+        if cv != 0.0 && sys.velocity_dependent() && !sys.force_dv_values(t, x, v, &mut self.cvals) {
+            return Err(missing("force_dv_values"));
+        }
+        for (i, &wi) in w.iter().enumerate() {
+            self.values[i] = if wi == 0.0 { 1.0 } else { 1.0 / wi };
+        }
+        // Kinematic rows and columns drop out: J is the identity there.
+        for (e, &(i, j)) in self.pattern[n..].iter().enumerate() {
+            self.values[n + e] = if w[i] == 0.0 || w[j] == 0.0 {
+                0.0
+            } else {
+                -cx * self.kvals[e] - cv * self.cvals[e]
+            };
+        }
+        let op = Assembled {
+            n,
+            pattern: &self.pattern,
+            values: &self.values,
+        };
+        self.lu.factor(&op).map_err(|e| OdeError::linear(t, e))?;
+        du.copy_from_slice(r);
+        self.lu
+            .solve_in_place(&op, du)
+            .map_err(|e| OdeError::linear(t, e))?;
+        Ok(())
+    }
 }
 
 /// J = M − cₓK − c_vC at (t, x, v), restricted to free degrees of freedom
@@ -131,7 +229,8 @@ impl<M: MechanicalSystem + ?Sized> LinearOperator for NewtonMatrix<'_, M> {
                 fd_x = true;
             }
         }
-        if self.cv != 0.0 {
+        // ∂F/∂v = 0 for velocity-independent forces: no operator, no difference.
+        if self.cv != 0.0 && self.sys.velocity_dependent() {
             if self.sys.force_dv(self.t, self.x, self.v, d, &mut tmp) {
                 axpy_free(w, -self.cv, &tmp, out);
             } else {
@@ -189,6 +288,7 @@ impl<M: MechanicalSystem + ?Sized> LinearOperator for NewtonMatrix<'_, M> {
             axpy_free(w, -self.cx, &tmp[..], d);
         }
         if self.cv != 0.0
+            && self.sys.velocity_dependent()
             && self
                 .sys
                 .force_dv_diagonal(self.t, self.x, self.v, &mut tmp[..])
@@ -216,6 +316,47 @@ fn axpy_free(w: &[f64], s: f64, y: &[f64], out: &mut [f64]) {
 }
 
 impl ImplicitSolver {
+    /// Whether the increment δu (max |δu| = `dmax`) moves x and v by at most
+    /// rtol of their size.
+    fn increment_converged(&self, cx: f64, cv: f64, umax: f64, dmax: f64) -> bool {
+        let xs = self.xt.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        let vs = self.vt.iter().fold(cv * umax, |m, v| m.max(v.abs()));
+        let (rt, at) = (self.opts.newton_rtol, self.opts.newton_atol);
+        cx * dmax <= rt * xs + at && cv * dmax <= rt * vs + at
+    }
+
+    /// Like [`new`](Self::new), but Newton's matrix is assembled from the
+    /// system's sparse force Jacobians and factored by sparse LU (any
+    /// non-singular J, SPD or not). Errors: [`OdeError::Unsupported`] if the
+    /// system has no pattern, [`OdeError::Linear`] if the pattern is invalid.
+    pub(crate) fn with_sparse_lu<M: MechanicalSystem + ?Sized>(
+        sys: &M,
+        opts: ImplicitOptions,
+        method: &str,
+    ) -> Result<Self, OdeError> {
+        let n = sys.dof();
+        let sys_pattern = sys
+            .force_jacobian_pattern()
+            .ok_or_else(|| OdeError::Unsupported {
+                method: method.to_string(),
+                reason: "sparse LU needs MechanicalSystem::force_jacobian_pattern".into(),
+            })?;
+        let mut pattern: Vec<(usize, usize)> = (0..n).map(|i| (i, i)).collect();
+        pattern.extend_from_slice(&sys_pattern);
+        let lu = SparseLu::new(n, &pattern).map_err(|e| OdeError::linear(0.0, e))?;
+        let nnz = sys_pattern.len();
+        let mut s = Self::new(n, opts);
+        s.sparse = Some(Box::new(SparseNewton {
+            lu,
+            values: vec![0.0; pattern.len()],
+            pattern,
+            kvals: vec![0.0; nnz],
+            cvals: vec![0.0; nnz],
+            method: method.to_string(),
+        }));
+        Ok(s)
+    }
+
     pub(crate) fn new(n: usize, opts: ImplicitOptions) -> Self {
         let params = CgParams {
             rel_tol: opts.cg_rel_tol,
@@ -234,6 +375,7 @@ impl ImplicitSolver {
             op_xp: vec![0.0; n],
             op_vp: vec![0.0; n],
             op_fp: vec![0.0; n],
+            sparse: None,
         }
     }
 
@@ -310,6 +452,23 @@ impl ImplicitSolver {
                     residual: res,
                 });
             }
+            if let Some(sp) = self.sparse.as_mut() {
+                sp.solve(sys, t, &self.xt, &self.vt, cx, cv, &self.r, &mut self.du)?;
+                stats.jac_evals += 1;
+                stats.factorizations += 1;
+                stats.linear_solves += 1;
+                stats.newton_iters += 1;
+                let mut dmax = 0.0f64;
+                for (ui, di) in u.iter_mut().zip(&self.du) {
+                    *ui += di;
+                    dmax = dmax.max(di.abs());
+                }
+                iters += 1;
+                if linear || self.increment_converged(cx, cv, umax, dmax) {
+                    break;
+                }
+                continue;
+            }
             let op = NewtonMatrix {
                 sys,
                 t,
@@ -348,10 +507,7 @@ impl ImplicitSolver {
             // stiff network has a round-off floor ~ ω²_max·ε·|x| (positions
             // known to ε), which can sit above rtol·|u| while the state it
             // determines is already exact to round-off.
-            let xs = self.xt.iter().fold(0.0f64, |m, v| m.max(v.abs()));
-            let vs = self.vt.iter().fold(cv * umax, |m, v| m.max(v.abs()));
-            let (rt, at) = (self.opts.newton_rtol, self.opts.newton_atol);
-            if cx * dmax <= rt * xs + at && cv * dmax <= rt * vs + at {
+            if self.increment_converged(cx, cv, umax, dmax) {
                 break;
             }
             // A finite-difference matrix is only √ε-accurate even for affine F,

@@ -78,6 +78,15 @@ impl MechanicalSystem for DampedOscillator {
     fn force_dx_diagonal(&self, t: f64, x: &[f64], v: &[f64], out: &mut [f64]) -> bool {
         self.force_dx(t, x, v, &[1.0], out)
     }
+    fn force_jacobian_pattern(&self) -> Option<Vec<(usize, usize)>> {
+        Some(vec![(0, 0)])
+    }
+    fn force_dx_values(&self, t: f64, x: &[f64], v: &[f64], values: &mut [f64]) -> bool {
+        self.force_dx(t, x, v, &[1.0], values)
+    }
+    fn force_dv_values(&self, t: f64, x: &[f64], v: &[f64], values: &mut [f64]) -> bool {
+        self.force_dv(t, x, v, &[1.0], values)
+    }
     fn force_dv_diagonal(&self, t: f64, x: &[f64], v: &[f64], out: &mut [f64]) -> bool {
         self.force_dv(t, x, v, &[1.0], out)
     }
@@ -245,6 +254,17 @@ fn pair(y: &[f64], s: &Spring) -> [f64; 2] {
     [y[2 * s.i] - y[2 * s.j], y[2 * s.i + 1] - y[2 * s.j + 1]]
 }
 
+/// The blocks G, −G, −G, G of one spring (∂Fᵢ/∂xᵢ = G, ∂Fᵢ/∂xⱼ = −G, ...).
+fn write_blocks(out: &mut [f64], g: [[f64; 2]; 2]) {
+    for (blk, sign) in [1.0, -1.0, -1.0, 1.0].into_iter().enumerate() {
+        for a in 0..2 {
+            for b in 0..2 {
+                out[4 * blk + 2 * a + b] = sign * g[a][b];
+            }
+        }
+    }
+}
+
 fn scatter(out: &mut [f64], s: &Spring, f: [f64; 2]) {
     out[2 * s.i] += f[0];
     out[2 * s.i + 1] += f[1];
@@ -322,6 +342,53 @@ impl MechanicalSystem for SpringGrid {
                 g[k] -= self.c * (uv * pd[k] + u[k] * vpd) / l;
             }
             scatter(out, s, g);
+        }
+        true
+    }
+    /// Per spring the four 2×2 blocks (i,i), (i,j), (j,i), (j,j), 16
+    /// entries in that order, row-major within a block.
+    fn force_jacobian_pattern(&self) -> Option<Vec<(usize, usize)>> {
+        let mut p = Vec::with_capacity(16 * self.springs.len());
+        for s in &self.springs {
+            for (bi, bj) in [(s.i, s.i), (s.i, s.j), (s.j, s.i), (s.j, s.j)] {
+                for a in 0..2 {
+                    for b in 0..2 {
+                        p.push((2 * bi + a, 2 * bj + b));
+                    }
+                }
+            }
+        }
+        Some(p)
+    }
+    fn force_dx_values(&self, _t: f64, x: &[f64], v: &[f64], values: &mut [f64]) -> bool {
+        for (s, out) in self.springs.iter().zip(values.chunks_exact_mut(16)) {
+            let (d, l) = geometry(x, s);
+            let u = [d[0] / l, d[1] / l];
+            let dv = pair(v, s);
+            let uv = u[0] * dv[0] + u[1] * dv[1];
+            let pv = [dv[0] - uv * u[0], dv[1] - uv * u[1]];
+            let r = 1.0 - s.rest / l;
+            let mut g = [[0.0; 2]; 2];
+            for a in 0..2 {
+                for b in 0..2 {
+                    let p = if a == b { 1.0 } else { 0.0 } - u[a] * u[b];
+                    g[a][b] =
+                        -self.k * (r * p + u[a] * u[b]) - self.c * (uv * p + u[a] * pv[b]) / l;
+                }
+            }
+            write_blocks(out, g);
+        }
+        true
+    }
+    fn force_dv_values(&self, _t: f64, x: &[f64], _v: &[f64], values: &mut [f64]) -> bool {
+        for (s, out) in self.springs.iter().zip(values.chunks_exact_mut(16)) {
+            let (d, l) = geometry(x, s);
+            let u = [d[0] / l, d[1] / l];
+            let g = [
+                [-self.c * u[0] * u[0], -self.c * u[0] * u[1]],
+                [-self.c * u[1] * u[0], -self.c * u[1] * u[1]],
+            ];
+            write_blocks(out, g);
         }
         true
     }

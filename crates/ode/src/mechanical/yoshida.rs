@@ -22,7 +22,9 @@ fn weights() -> (f64, f64) {
 /// problem...": the multivalued view makes such splittings natural).
 /// Order 4; symplectic and time-reversible for velocity-independent forces
 /// (three force evaluations per step); on the harmonic oscillator stable for
-/// Ω = ωΔt below ≈ 1.57 (see [`crate::mechanical::analysis`]).
+/// Ω = ωΔt ≤ 1.5734 (measured: bisection on the amplification matrix of
+/// [`crate::mechanical::analysis`], confirmed by stepping to 1e-4 in
+/// `tests/newmark_stability.rs`).
 ///
 /// With velocity-dependent forces each kick is the flow of v' = a(t, x, v)
 /// at frozen (t, x), integrated by one classical RK4 step (twelve force
