@@ -104,3 +104,56 @@ fn lecture_newmark_orders_conservative_and_damped() {
         "{px1} {pv1}"
     );
 }
+
+/// Duffing oscillator with cubic damping, F = −x − x³ − 0.1v − 0.05v³:
+/// nonlinear in x and in v and without analytic operators, so the implicit
+/// schemes run Newton on finite-difference Jacobians. No closed form; the
+/// order is the least-squares slope of the self-convergence differences
+/// |y_h − y_{h/2}| over 6 halvings (they shrink like h^p for an order-p
+/// scheme).
+#[test]
+fn orders_hold_on_a_nonlinear_problem_with_fd_newton() {
+    struct Duffing;
+    impl MechanicalSystem for Duffing {
+        fn dof(&self) -> usize {
+            1
+        }
+        fn inv_mass(&self) -> &[f64] {
+            &[1.0]
+        }
+        fn force(&self, _t: f64, x: &[f64], v: &[f64], f: &mut [f64]) {
+            f[0] = -x[0] - x[0].powi(3) - 0.1 * v[0] - 0.05 * v[0].powi(3);
+        }
+    }
+    let sys: &dyn MechanicalSystem = &Duffing;
+    for e in catalog() {
+        let base = if e.id == "yoshida4" { 20 } else { 80 };
+        let run = |n: usize| {
+            let mut s = (e.build)(1).unwrap();
+            let (mut x, mut v) = ([1.0], [0.7]);
+            integrate_mechanical(
+                s.as_mut(),
+                sys,
+                0.0,
+                T,
+                T / n as f64,
+                &mut x,
+                &mut v,
+                |_, _, _| {},
+            )
+            .unwrap();
+            (x[0], v[0])
+        };
+        let sols: Vec<(f64, f64)> = (0..7).map(|k| run(base << k)).collect();
+        let h: Vec<f64> = (0..6).map(|k| T / (base << k) as f64).collect();
+        let dx: Vec<f64> = sols.windows(2).map(|w| (w[0].0 - w[1].0).abs()).collect();
+        let dv: Vec<f64> = sols.windows(2).map(|w| (w[0].1 - w[1].1).abs()).collect();
+        let (px, pv) = (slope(&h, &dx), slope(&h, &dv));
+        let expect = e.order as f64;
+        assert!(
+            (px - expect).abs() < 0.15 && (pv - expect).abs() < 0.15,
+            "{}: self-convergence orders x {px:.3}, v {pv:.3}, expected {expect}",
+            e.id
+        );
+    }
+}

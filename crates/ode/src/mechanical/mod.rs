@@ -55,6 +55,7 @@ pub use catalog::{MechEntry, catalog};
 pub use driver::integrate_mechanical;
 pub use lecture::LectureNewmark;
 pub use newmark::{Newmark, NewmarkOptions};
+pub use solve::ImplicitOptions;
 pub use symplectic_euler::SymplecticEuler;
 pub use yoshida::Yoshida4;
 
