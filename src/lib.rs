@@ -8,3 +8,8 @@
 pub use ode;
 pub use particles;
 pub use study;
+
+// The README's example is compiled and run as a doctest.
+#[doc = include_str!("../README.md")]
+#[cfg(doctest)]
+pub struct ReadmeDoctests;
