@@ -240,7 +240,7 @@ pub(crate) fn stability_with(a: &[f64], b: &[f64], z: Complex64) -> Option<Compl
 pub mod known {
     use super::Tableau;
 
-    /// Forward Euler: one stage, b = [1]. Order 1, R(z) = 1 + z.
+    /// Forward Euler: one stage, b = (1). Order 1, R(z) = 1 + z.
     pub fn forward_euler() -> Tableau {
         Tableau::new("forward_euler", 1, vec![vec![0.0]], vec![1.0], vec![0.0])
             .expect("forward Euler tableau is valid")

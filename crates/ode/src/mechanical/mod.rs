@@ -102,7 +102,9 @@ impl<M: MechanicalSystem> crate::OdeSystem for FirstOrder<M> {
         dx.copy_from_slice(v);
         self.0.force(t, x, v, dv);
         for (a, w) in dv.iter_mut().zip(self.0.inv_mass()) {
-            *a *= w;
+            // A kinematic DOF has zero acceleration whatever force acts on it;
+            // multiplying would turn an infinite force into 0·∞ = NaN.
+            *a = if *w == 0.0 { 0.0 } else { *a * w };
         }
     }
 }
