@@ -83,6 +83,47 @@ fn work(s: &mut dyn MechStepper<SpringGrid>, g: &SpringGrid, dt: f64, steps: usi
     tot
 }
 
+/// Everything a timed case needs, built on first use so that a criterion
+/// filter that skips the case also skips its stability search.
+struct Case {
+    stepper: Box<dyn MechStepper<SpringGrid>>,
+    dt: f64,
+    x: Vec<f64>,
+    v: Vec<f64>,
+    t: f64,
+}
+
+fn prepare(id: &str, g: &SpringGrid) -> Case {
+    let dof = g.dof();
+    let mut s: Box<dyn MechStepper<SpringGrid>> = match id {
+        "lecture_newmark" => Box::new(LectureNewmark::new(dof)),
+        _ => Box::new(Newmark::central_difference(dof)),
+    };
+    let n = g.side();
+    let dt_max = largest_stable_dt(s.as_mut(), g);
+    let dt = 0.9 * dt_max;
+    let w = work(s.as_mut(), g, dt, 50);
+    println!(
+        "{id}/{n}: largest stable dt {dt_max:.4e} (Gershgorin 2/omega_max bound {:.4e}); \
+         timed at dt {dt:.4e} = {:.0} steps per simulated second; per step: {:.1} CG iterations, \
+         {:.2} linear solves, {:.1} force evaluations",
+        2.0 / g.omega_max_bound(),
+        1.0 / dt,
+        w.cg_iters as f64 / 50.0,
+        w.linear_solves as f64 / 50.0,
+        w.rhs_evals as f64 / 50.0,
+    );
+    let (x, v) = g.rest_state();
+    s.reset();
+    Case {
+        stepper: s,
+        dt,
+        x,
+        v,
+        t: 0.0,
+    }
+}
+
 fn newmark_grid(c: &mut Criterion) {
     let mut group = c.benchmark_group("newmark_grid");
     group.sample_size(10);
@@ -90,33 +131,15 @@ fn newmark_grid(c: &mut Criterion) {
     group.measurement_time(Duration::from_secs(3));
     for n in [64usize, 128] {
         let g = grid(n, C);
-        let dof = g.dof();
-        let mut schemes: Vec<Box<dyn MechStepper<SpringGrid>>> = vec![
-            Box::new(LectureNewmark::new(dof)),
-            Box::new(Newmark::central_difference(dof)),
-        ];
-        for s in schemes.iter_mut() {
-            let dt_max = largest_stable_dt(s.as_mut(), &g);
-            let dt = 0.9 * dt_max;
-            let w = work(s.as_mut(), &g, dt, 50);
-            println!(
-                "{}/{n}: largest stable dt {dt_max:.4e} (Gershgorin 2/omega_max bound {:.4e}); \
-                 timed at dt {dt:.4e} = {:.0} steps per simulated second; per step: {:.1} CG iterations, \
-                 {:.2} linear solves, {:.1} force evaluations",
-                s.id(),
-                2.0 / g.omega_max_bound(),
-                1.0 / dt,
-                w.cg_iters as f64 / 50.0,
-                w.linear_solves as f64 / 50.0,
-                w.rhs_evals as f64 / 50.0,
-            );
-            let (mut x, mut v) = g.rest_state();
-            s.reset();
-            let mut t = 0.0;
-            group.bench_function(format!("{}/{n}", s.id()), |b| {
+        for id in ["lecture_newmark", "central_difference"] {
+            let mut case: Option<Case> = None;
+            group.bench_function(format!("{id}/{n}"), |b| {
+                let c = case.get_or_insert_with(|| prepare(id, &g));
                 b.iter(|| {
-                    s.step(black_box(&g), t, dt, &mut x, &mut v).unwrap();
-                    t += dt;
+                    c.stepper
+                        .step(black_box(&g), c.t, c.dt, &mut c.x, &mut c.v)
+                        .unwrap();
+                    c.t += c.dt;
                 })
             });
         }

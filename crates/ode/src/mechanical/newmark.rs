@@ -56,8 +56,6 @@ pub struct Newmark {
     a: Vec<f64>,
     a_new: Vec<f64>,
     f: Vec<f64>,
-    x_pred: Vec<f64>,
-    v_pred: Vec<f64>,
     // The state aₙ belongs to, to tell a continued run from a new start.
     kept_t: f64,
     kept_x: Vec<f64>,
@@ -102,8 +100,6 @@ impl Newmark {
             a: vec![0.0; dof],
             a_new: vec![0.0; dof],
             f: vec![0.0; dof],
-            x_pred: vec![0.0; dof],
-            v_pred: vec![0.0; dof],
             kept_t: f64::NAN,
             kept_x: vec![0.0; dof],
             kept_v: vec![0.0; dof],
@@ -222,7 +218,8 @@ impl<M: MechanicalSystem + ?Sized> MechStepper<M> for Newmark {
         check_step(self.a.len(), sys, dt, x, v)?;
         // Time within round-off: drivers compute tₙ = t₀ + nΔt, not t + Δt.
         let same_t = (t - self.kept_t).abs() <= 1e-12 * t.abs().max(1.0);
-        let continued = self.kept && same_t && x == self.kept_x && v == self.kept_v;
+        let continued =
+            self.kept && same_t && same_bits(x, &self.kept_x) && same_bits(v, &self.kept_v);
         self.kept = false;
         let mut stats = StepStats::default();
         if !continued {
@@ -231,41 +228,56 @@ impl<M: MechanicalSystem + ?Sized> MechStepper<M> for Newmark {
             stats.rhs_evals += 1;
         }
         let (b, g) = (self.beta, self.gamma);
-        for i in 0..x.len() {
-            self.x_pred[i] = x[i] + dt * v[i] + dt * dt * (0.5 - b) * self.a[i];
-            self.v_pred[i] = v[i] + dt * (1.0 - g) * self.a[i];
+        // The predictors x̃, ṽ overwrite x, v: xₙ, vₙ are not needed again.
+        let (cx0, cv0) = (dt * dt * (0.5 - b), dt * (1.0 - g));
+        for ((xi, vi), ai) in x.iter_mut().zip(v.iter_mut()).zip(&self.a) {
+            *xi += dt * *vi + cx0 * ai;
+            *vi += cv0 * ai;
         }
         let t1 = t + dt;
-        sys.prescribe(t1, &mut self.x_pred, &mut self.v_pred);
+        sys.prescribe(t1, x, v);
         if self.needs_solve(sys) {
             // aₙ is the Newton guess: the acceleration changes by O(Δt).
             self.a_new.copy_from_slice(&self.a);
             let linear = b == 0.0 && sys.linear_in_v();
-            stats += self.solver.solve(
-                sys,
-                t1,
-                &self.x_pred,
-                &self.v_pred,
-                b * dt * dt,
-                g * dt,
-                linear,
-                &mut self.a_new,
-            )?;
+            stats +=
+                self.solver
+                    .solve(sys, t1, x, v, b * dt * dt, g * dt, linear, &mut self.a_new)?;
         } else {
-            sys.force(t1, &self.x_pred, &self.v_pred, &mut self.f);
-            accel_from_force(sys.inv_mass(), &self.f, &mut self.a_new);
+            sys.force(t1, x, v, &mut self.f);
             stats.rhs_evals += 1;
+            // Explicit: aₙ₊₁ = M⁻¹F, fused with the update (β = 0 here).
+            let w = sys.inv_mass();
+            let cv1 = g * dt;
+            for (i, (xi, vi)) in x.iter().zip(v.iter_mut()).enumerate() {
+                let a = if w[i] == 0.0 { 0.0 } else { w[i] * self.f[i] };
+                self.a[i] = a;
+                *vi += cv1 * a;
+                self.kept_x[i] = *xi;
+                self.kept_v[i] = *vi;
+            }
+            self.kept_t = t1;
+            finish_step(sys, t1, x, v)?;
+            self.kept = true;
+            return Ok(stats);
         }
-        for i in 0..x.len() {
-            x[i] = self.x_pred[i] + b * dt * dt * self.a_new[i];
-            v[i] = self.v_pred[i] + g * dt * self.a_new[i];
-        }
-        std::mem::swap(&mut self.a, &mut self.a_new);
         // Snapshot before the hook: if it changes v (a collision), the next
         // step sees a different state and recomputes aₙ, since F may depend on v.
+        let (cx1, cv1) = (b * dt * dt, g * dt);
+        for ((((xi, vi), ai), kx), kv) in x
+            .iter_mut()
+            .zip(v.iter_mut())
+            .zip(&self.a_new)
+            .zip(self.kept_x.iter_mut())
+            .zip(self.kept_v.iter_mut())
+        {
+            *xi += cx1 * ai;
+            *vi += cv1 * ai;
+            *kx = *xi;
+            *kv = *vi;
+        }
+        std::mem::swap(&mut self.a, &mut self.a_new);
         self.kept_t = t1;
-        self.kept_x.copy_from_slice(x);
-        self.kept_v.copy_from_slice(v);
         finish_step(sys, t1, x, v)?;
         self.kept = true;
         Ok(stats)
@@ -274,4 +286,14 @@ impl<M: MechanicalSystem + ?Sized> MechStepper<M> for Newmark {
     fn reset(&mut self) {
         self.kept = false;
     }
+}
+
+/// Bitwise equality, branch-free so it vectorises: "the very state the kept
+/// aₙ belongs to" (NaN equals itself here, −0 differs from +0).
+fn same_bits(a: &[f64], b: &[f64]) -> bool {
+    a.len() == b.len()
+        && a.iter()
+            .zip(b)
+            .fold(0u64, |acc, (x, y)| acc | (x.to_bits() ^ y.to_bits()))
+            == 0
 }
