@@ -13,6 +13,23 @@
 //! Group `newmark_floor`: `central_difference` on the undamped grid (its
 //! explicit path, one force evaluation per step) against a hand-written
 //! velocity-Verlet loop over the same force function, the floor.
+//!
+//! Measured (2026-12-12, shared 2-core machine, criterion medians; the
+//! machine load changed timings by up to 1.8× between runs):
+//!
+//! | case | stable Δt | CG it./step | time/step | 1 s of motion |
+//! |---|---|---|---|---|
+//! | lecture_newmark 64² | 2.41e-4 | 45.4 | 9.13 ms | 4611 steps, 42 s |
+//! | central_difference 64² | 1.20e-4 | 16.5 | 3.30 ms | 9222 steps, 30 s |
+//! | lecture_newmark 128² | 2.21e-4 | 82.4 | 64.0 ms | 5028 steps, 322 s |
+//! | central_difference 128² | 7.01e-5 | 21.3 | 22.7 ms | 15849 steps, 360 s |
+//!
+//! The implicit damping buys the lecture's scheme a 2× (64²) to 3.2× (128²)
+//! larger stable Δt, paid for with two CG solves per step of a worse
+//! conditioned M − (Δt/2)∂F/∂v. At 64² central difference is faster per
+//! simulated second; at 128² the two are within the run-to-run noise (an
+//! earlier, more loaded run gave 598 s against 470 s). Floor: central
+//! difference 175 µs vs hand loop 118 µs (64²), 466 µs vs 346 µs (128²).
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use ode::mechanical::systems::SpringGrid;

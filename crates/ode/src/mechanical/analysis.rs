@@ -272,3 +272,24 @@ pub fn analyse(entry: &MechEntry, zeta: f64, omegas: &[f64]) -> Result<SchemeAna
         samples,
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn constant_acceleration_determinant_and_real_eigenvalues() {
+        // β = γ = 0, undamped: det A = 1 + Ω²/2 > 1 for every Ω > 0.
+        for om in [0.01, 0.5, 1.5] {
+            let a = newmark_closed_form(0.0, 0.0, om, 0.0);
+            let m = a.matrix;
+            let det = m[0][0] * m[1][1] - m[0][1] * m[1][0];
+            assert!((det - (1.0 + 0.5 * om * om)).abs() < 1e-14);
+            assert!(a.spectral_radius > 1.0);
+        }
+        // A real-eigenvalue matrix has no period and no damping ratio.
+        let a = Amplification::from_matrix(1.0, 0.0, [[0.5, 0.0], [0.0, -0.9]]);
+        assert!((a.spectral_radius - 0.9).abs() < 1e-15);
+        assert!(a.relative_period_error.is_none() && a.damping_ratio.is_none());
+    }
+}

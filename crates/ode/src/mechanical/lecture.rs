@@ -197,3 +197,28 @@ impl<M: MechanicalSystem + ?Sized> MechStepper<M> for LectureNewmark {
         self.u.fill(0.0);
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::mechanical::Newmark;
+    use crate::mechanical::systems::DampedOscillator;
+
+    #[test]
+    fn without_damping_it_is_velocity_verlet() {
+        // Steps 1, 3, 4 with a independent of v are kick–drift–kick, which
+        // equals Newmark(0, ½) up to rounding.
+        let osc = DampedOscillator::new(2.0, 0.0, 1.0);
+        let mut a = LectureNewmark::new(1);
+        let mut b = Newmark::central_difference(1);
+        let (mut xa, mut va) = ([1.0], [0.3]);
+        let (mut xb, mut vb) = ([1.0], [0.3]);
+        for k in 0..50 {
+            let t = k as f64 * 0.05;
+            let st = a.step(&osc, t, 0.05, &mut xa, &mut va).unwrap();
+            assert_eq!((st.linear_solves, st.rhs_evals), (0, 2));
+            b.step(&osc, t, 0.05, &mut xb, &mut vb).unwrap();
+        }
+        assert!((xa[0] - xb[0]).abs() < 1e-13 && (va[0] - vb[0]).abs() < 1e-13);
+    }
+}

@@ -297,3 +297,38 @@ fn same_bits(a: &[f64], b: &[f64]) -> bool {
             .fold(0u64, |acc, (x, y)| acc | (x.to_bits() ^ y.to_bits()))
             == 0
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::mechanical::systems::DampedOscillator;
+
+    #[test]
+    fn one_step_by_hand_and_kept_acceleration() {
+        let osc = DampedOscillator::new(1.0, 0.0, 1.0);
+        let h = 0.1;
+        // Constant acceleration: x₁ = x₀ + h v₀ + h²/2 a₀, v₁ = v₀ + h a₀.
+        let mut s = Newmark::constant_acceleration(1);
+        let (mut x, mut v) = ([1.0], [0.0]);
+        let st = s.step(&osc, 0.0, h, &mut x, &mut v).unwrap();
+        assert_eq!((x[0], v[0], st.rhs_evals), (1.0 - 0.005, -0.1, 2));
+        // The next step reuses a₁: one force evaluation.
+        let st = s.step(&osc, h, h, &mut x, &mut v).unwrap();
+        assert_eq!(st.rhs_evals, 1);
+        // Average acceleration: x₁(1 + h²/4) = 1 − h²/4, v₁ = −(h/2)(1 + x₁).
+        let mut s = Newmark::average_acceleration(1);
+        let (mut x, mut v) = ([1.0], [0.0]);
+        s.step(&osc, 0.0, h, &mut x, &mut v).unwrap();
+        let x1 = (1.0 - 0.0025) / 1.0025;
+        assert!((x[0] - x1).abs() < 1e-15 && (v[0] + 0.05 * (1.0 + x1)).abs() < 1e-15);
+    }
+
+    #[test]
+    fn order_and_ids_follow_gamma() {
+        assert_eq!(Newmark::new(0.3, 0.5, 1).unwrap().order(), 2);
+        assert_eq!(Newmark::new(0.3, 0.6, 1).unwrap().order(), 1);
+        assert_eq!(Newmark::new(0.25, 0.5, 1).unwrap().id(), "newmark");
+        assert!(Newmark::fox_goodwin(1).is_implicit());
+        assert!(!Newmark::central_difference(1).is_implicit());
+    }
+}

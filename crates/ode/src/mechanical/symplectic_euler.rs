@@ -70,3 +70,24 @@ impl<M: MechanicalSystem + ?Sized> MechStepper<M> for SymplecticEuler {
         })
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::mechanical::systems::DampedOscillator;
+
+    #[test]
+    fn amplification_has_unit_determinant() {
+        // x'' = −x: A = [[1 − h², h], [−h, 1]], det 1 (area preserving).
+        let osc = DampedOscillator::new(1.0, 0.0, 1.0);
+        let h = 0.3;
+        let mut s = SymplecticEuler::new(1);
+        let (mut x1, mut v1) = ([1.0], [0.0]);
+        s.step(&osc, 0.0, h, &mut x1, &mut v1).unwrap();
+        let (mut x2, mut v2) = ([0.0], [1.0]);
+        s.step(&osc, 0.0, h, &mut x2, &mut v2).unwrap();
+        assert_eq!((x1[0], v1[0]), (1.0 - h * h, -h));
+        assert_eq!((x2[0], v2[0]), (h, 1.0));
+        assert!((x1[0] * v2[0] - x2[0] * v1[0] - 1.0).abs() < 1e-15);
+    }
+}
