@@ -185,3 +185,34 @@ fn period_errors_and_damping_match_closed_forms() {
     let a = amplification(fg.as_mut(), 1e-3, 0.1).unwrap();
     assert!(a.algorithmic_damping.unwrap().abs() < 1e-5);
 }
+
+/// Hughes (The Finite Element Method, §9.1): undamped Newmark with γ ≥ ½
+/// and β < γ/2 is stable up to Ω_c = 1/√(γ/2 − β), also for γ > ½; with
+/// 2β ≥ γ ≥ ½ it is unconditionally stable.
+#[test]
+fn general_newmark_boundary_follows_hughes_formula() {
+    use ode::mechanical::Newmark;
+    for (beta, gamma) in [(0.0, 0.6), (0.1, 0.55), (0.2, 0.7), (0.05, 0.5)] {
+        let c = critical_omega(
+            &mut Newmark::new(beta, gamma, 1).unwrap(),
+            0.0,
+            CriticalSearch::default(),
+        )
+        .unwrap()
+        .unwrap();
+        let t = 1.0 / (gamma / 2.0 - beta).sqrt();
+        assert!(
+            (c - t).abs() < 1e-6 * t,
+            "newmark({beta}, {gamma}): {c} vs {t}"
+        );
+    }
+    for (beta, gamma) in [(0.3, 0.6), (0.5, 1.0), (0.25, 0.5)] {
+        let c = critical_omega(
+            &mut Newmark::new(beta, gamma, 1).unwrap(),
+            0.0,
+            CriticalSearch::default(),
+        )
+        .unwrap();
+        assert_eq!(c, None, "newmark({beta}, {gamma})");
+    }
+}
