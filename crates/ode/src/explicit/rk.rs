@@ -139,12 +139,12 @@ impl<S: OdeSystem + ?Sized> Stepper<S> for ExplicitRk {
         check_dim("system", n, sys.dim())?;
         let s = self.tableau.stages();
         let c = self.tableau.c();
-        for i in 0..s {
+        for (i, &ci) in c.iter().enumerate().take(s) {
             let (done, rest) = self.k.split_at_mut(i * n);
             let ki = &mut rest[..n];
             let row = &self.rows[i];
             if row.is_empty() {
-                sys.rhs(t + c[i] * dt, y, ki);
+                sys.rhs(t + ci * dt, y, ki);
                 continue;
             }
             self.stage.copy_from_slice(y);
@@ -155,7 +155,7 @@ impl<S: OdeSystem + ?Sized> Stepper<S> for ExplicitRk {
                     *st += h * k;
                 }
             }
-            sys.rhs(t + c[i] * dt, &self.stage, ki);
+            sys.rhs(t + ci * dt, &self.stage, ki);
         }
         for &(i, bi) in &self.weights {
             let h = dt * bi;

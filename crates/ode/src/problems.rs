@@ -1,1 +1,0 @@
-//! Test problems with exact or reference solutions.
