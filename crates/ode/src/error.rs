@@ -172,6 +172,28 @@ pub enum OdeError {
         /// Why.
         reason: String,
     },
+    /// Requested output times must be non-decreasing.
+    #[error("output times not sorted: times[{index}] = {t} < previous {previous}")]
+    UnsortedOutputTimes {
+        /// Index of the first out-of-order time.
+        index: usize,
+        /// The time before it.
+        previous: f64,
+        /// The offending time.
+        t: f64,
+    },
+    /// A requested output time lies outside the integration interval (or is NaN).
+    #[error("output time times[{index}] = {t} outside [{t0}, {t1}]")]
+    OutputTimeOutOfRange {
+        /// Index of the offending time.
+        index: usize,
+        /// The offending time.
+        t: f64,
+        /// Start of the interval.
+        t0: f64,
+        /// End of the interval.
+        t1: f64,
+    },
     /// No method with this id is in the catalog.
     #[error("unknown method id `{id}`")]
     UnknownMethod {

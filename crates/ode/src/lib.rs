@@ -37,6 +37,7 @@ pub mod system;
 pub mod tableau;
 
 pub use catalog::{Catalog, Family};
+pub use driver::{FixedSpan, integrate_fixed_output};
 pub use driver::{Totals, integrate_fixed};
 pub use error::{LinearError, OdeError};
 pub use explicit::{ExplicitRk, SspRk2, SspRk3};
