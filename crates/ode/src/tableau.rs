@@ -294,4 +294,61 @@ pub mod known {
         )
         .expect("RK4 tableau is valid")
     }
+
+    /// Butcher's 7-stage method of order 6 (Butcher 1964; Hairer–Nørsett–
+    /// Wanner I, §II.5): c = (0, ⅓, ⅔, ⅓, ⅚, ⅙, 1),
+    /// b = (13/200, 0, 11/40, 11/40, 4/25, 4/25, 13/200). Seven stages is the
+    /// minimum for order 6. R(z) = Σ_{k≤6} zᵏ/k! + (bᵀA⁶𝟙) z⁷, the last
+    /// coefficient being the method's own (order 6 fixes only the first
+    /// seven).
+    pub fn butcher6() -> Tableau {
+        Tableau::new(
+            "butcher6",
+            6,
+            vec![
+                vec![0.0; 7],
+                vec![1.0 / 3.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+                vec![0.0, 2.0 / 3.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+                vec![1.0 / 12.0, 1.0 / 3.0, -1.0 / 12.0, 0.0, 0.0, 0.0, 0.0],
+                vec![
+                    25.0 / 48.0,
+                    -55.0 / 24.0,
+                    35.0 / 48.0,
+                    15.0 / 8.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                ],
+                vec![3.0 / 20.0, -11.0 / 24.0, -1.0 / 8.0, 0.5, 0.1, 0.0, 0.0],
+                vec![
+                    -261.0 / 260.0,
+                    33.0 / 13.0,
+                    43.0 / 156.0,
+                    -118.0 / 39.0,
+                    32.0 / 195.0,
+                    80.0 / 39.0,
+                    0.0,
+                ],
+            ],
+            vec![
+                13.0 / 200.0,
+                0.0,
+                11.0 / 40.0,
+                11.0 / 40.0,
+                4.0 / 25.0,
+                4.0 / 25.0,
+                13.0 / 200.0,
+            ],
+            vec![
+                0.0,
+                1.0 / 3.0,
+                2.0 / 3.0,
+                1.0 / 3.0,
+                5.0 / 6.0,
+                1.0 / 6.0,
+                1.0,
+            ],
+        )
+        .expect("Butcher's order-6 tableau is valid")
+    }
 }
