@@ -1,5 +1,6 @@
 use num_complex::Complex64;
 
+use super::kernels::{accumulate_checked, combine};
 use crate::error::{check_dim, check_dt, check_finite};
 use crate::stepper::{Method, StabilityProperties, StepStats, Stepper};
 use crate::tableau::{Tableau, known};
@@ -147,23 +148,12 @@ impl<S: OdeSystem + ?Sized> Stepper<S> for ExplicitRk {
                 sys.rhs(t + ci * dt, y, ki);
                 continue;
             }
-            self.stage.copy_from_slice(y);
-            for &(j, aij) in row {
-                let h = dt * aij;
-                let kj = &done[j * n..(j + 1) * n];
-                for (st, k) in self.stage.iter_mut().zip(kj) {
-                    *st += h * k;
-                }
-            }
+            combine(&mut self.stage, Some(y), row, done, dt);
             sys.rhs(t + ci * dt, &self.stage, ki);
         }
-        for &(i, bi) in &self.weights {
-            let h = dt * bi;
-            for (yv, k) in y.iter_mut().zip(&self.k[i * n..(i + 1) * n]) {
-                *yv += h * k;
-            }
+        if !accumulate_checked(y, &self.weights, &self.k, dt) {
+            check_finite(t + dt, y)?;
         }
-        check_finite(t + dt, y)?;
         Ok(StepStats {
             rhs_evals: s as u64,
             ..StepStats::default()

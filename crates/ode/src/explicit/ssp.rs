@@ -1,5 +1,6 @@
 use num_complex::Complex64;
 
+use super::kernels::update_checked;
 use crate::error::{check_dim, check_dt, check_finite};
 use crate::stepper::{Method, StabilityProperties, StepStats, Stepper};
 use crate::tableau::{Tableau, known};
@@ -40,7 +41,6 @@ pub struct SspRk2 {
     tableau: Tableau,
     f: Vec<f64>,
     y1: Vec<f64>,
-    y2: Vec<f64>,
 }
 
 impl SspRk2 {
@@ -50,7 +50,6 @@ impl SspRk2 {
             tableau: known::ssp_rk2(),
             f: vec![0.0; n],
             y1: vec![0.0; n],
-            y2: vec![0.0; n],
         }
     }
 }
@@ -82,11 +81,18 @@ impl<S: OdeSystem + ?Sized> Stepper<S> for SspRk2 {
         check_dim("y", self.f.len(), y.len())?;
         check_dim("system", self.f.len(), sys.dim())?;
         euler(sys, t, dt, y, &mut self.f, &mut self.y1);
-        euler(sys, t + dt, dt, &self.y1, &mut self.f, &mut self.y2);
-        for (yv, y2) in y.iter_mut().zip(&self.y2) {
-            *yv = 0.5 * *yv + 0.5 * y2;
+        sys.rhs(t + dt, &self.y1, &mut self.f);
+        // ỹ₂ = ỹ₁ + Δt f(ỹ₁) is formed inside the average (same roundings,
+        // one pass fewer over memory).
+        let (y1, f) = (&self.y1, &self.f);
+        let ok = update_checked(y, |s, blk| {
+            for ((yv, y1), f) in blk.iter_mut().zip(&y1[s..]).zip(&f[s..]) {
+                *yv = 0.5 * *yv + 0.5 * (y1 + dt * f);
+            }
+        });
+        if !ok {
+            check_finite(t + dt, y)?;
         }
-        check_finite(t + dt, y)?;
         Ok(StepStats {
             rhs_evals: 2,
             ..StepStats::default()
@@ -115,7 +121,6 @@ pub struct SspRk3 {
     tableau: Tableau,
     f: Vec<f64>,
     y1: Vec<f64>,
-    y2: Vec<f64>,
 }
 
 impl SspRk3 {
@@ -125,7 +130,6 @@ impl SspRk3 {
             tableau: known::ssp_rk3(),
             f: vec![0.0; n],
             y1: vec![0.0; n],
-            y2: vec![0.0; n],
         }
     }
 }
@@ -157,16 +161,23 @@ impl<S: OdeSystem + ?Sized> Stepper<S> for SspRk3 {
         check_dim("y", self.f.len(), y.len())?;
         check_dim("system", self.f.len(), sys.dim())?;
         euler(sys, t, dt, y, &mut self.f, &mut self.y1);
-        euler(sys, t + dt, dt, &self.y1, &mut self.f, &mut self.y2);
-        // y1 becomes y_{n+1/2}; y2 becomes ỹ₃.
-        for ((h, yv), y2) in self.y1.iter_mut().zip(y.iter()).zip(&self.y2) {
-            *h = 0.75 * yv + 0.25 * y2;
+        sys.rhs(t + dt, &self.y1, &mut self.f);
+        // ỹ₁ is overwritten by yₙ₊½ = ¾yₙ + ¼(ỹ₁ + Δt f(ỹ₁)), and ỹ₃ is formed
+        // inside the last average: same roundings as storing ỹ₂ and ỹ₃, two
+        // passes fewer over memory.
+        for ((h, yv), f) in self.y1.iter_mut().zip(y.iter()).zip(&self.f) {
+            *h = 0.75 * yv + 0.25 * (*h + dt * f);
         }
-        euler(sys, t + 0.5 * dt, dt, &self.y1, &mut self.f, &mut self.y2);
-        for (yv, y3) in y.iter_mut().zip(&self.y2) {
-            *yv = *yv / 3.0 + 2.0 / 3.0 * y3;
+        sys.rhs(t + 0.5 * dt, &self.y1, &mut self.f);
+        let (y1, f) = (&self.y1, &self.f);
+        let ok = update_checked(y, |s, blk| {
+            for ((yv, h), f) in blk.iter_mut().zip(&y1[s..]).zip(&f[s..]) {
+                *yv = *yv / 3.0 + 2.0 / 3.0 * (h + dt * f);
+            }
+        });
+        if !ok {
+            check_finite(t + dt, y)?;
         }
-        check_finite(t + dt, y)?;
         Ok(StepStats {
             rhs_evals: 3,
             ..StepStats::default()
