@@ -7,6 +7,10 @@
 /// derivative is added to it, so every input vector is read exactly once.
 const BLOCK: usize = 512;
 
+/// Up to this length the per-block set-up (slicing, `memcpy`, vector loop
+/// prologues) costs more than the arithmetic: plain element loops instead.
+const SMALL: usize = 32;
+
 /// `out = base + Σⱼ (h·wⱼ) kⱼ` (or `out += Σⱼ (h·wⱼ) kⱼ` when `base` is
 /// `None`), where `kⱼ = k[j·n .. (j+1)·n]` and `terms` lists (j, wⱼ).
 ///
@@ -20,6 +24,19 @@ pub(crate) fn combine(
     h: f64,
 ) {
     let n = out.len();
+    if n <= SMALL {
+        for (i, o) in out.iter_mut().enumerate() {
+            let mut acc = match base {
+                Some(b) => b[i],
+                None => *o,
+            };
+            for &(j, w) in terms {
+                acc += h * w * k[j * n + i];
+            }
+            *o = acc;
+        }
+        return;
+    }
     let mut start = 0;
     while start < n {
         let end = (start + BLOCK).min(n);
@@ -72,6 +89,10 @@ pub(crate) fn update_checked(y: &mut [f64], mut f: impl FnMut(usize, &mut [f64])
 /// in one pass (see [`combine`], [`update_checked`]).
 pub(crate) fn accumulate_checked(y: &mut [f64], terms: &[(usize, f64)], k: &[f64], h: f64) -> bool {
     let n = y.len();
+    if n <= SMALL {
+        combine(y, None, terms, k, h);
+        return y.iter().all(|v| v.is_finite());
+    }
     update_checked(y, |start, blk| {
         for &(j, w) in terms {
             let hw = h * w;
