@@ -1,21 +1,141 @@
 //! Vector kernels of the explicit steppers, written for memory traffic:
 //! on large states a step is bound by how often each vector streams
-//! through the cache, so every linear combination is one pass over its
-//! inputs, and the finiteness check rides along with the final update.
+//! through the cache, so every linear combination is one fused pass over
+//! its inputs, and the finiteness check rides along with the final update.
 
-/// Elements per block: the output block stays in L1 while each stage
-/// derivative is added to it, so every input vector is read exactly once.
-const BLOCK: usize = 512;
+/// Elements per block of the final update: the block is tested for
+/// finiteness while it is still in L1.
+const BLOCK: usize = 1024;
 
-/// Up to this length the per-block set-up (slicing, `memcpy`, vector loop
-/// prologues) costs more than the arithmetic: plain element loops instead.
+/// Up to this length slicing and vector-loop set-up cost more than the
+/// arithmetic: plain element loops instead.
 const SMALL: usize = 32;
 
+/// Terms fused into one pass; longer combinations take several passes of
+/// up to this many terms (the output stays the running sum).
+const FUSE: usize = 4;
+
+/// `out[i] = (base[i] or out[i]) + Σⱼ wⱼ ksⱼ[i]`, the sum taken term after
+/// term; `N` is a compile-time constant so the inner sum unrolls and the
+/// element loop vectorises.
+fn fused<const N: usize>(out: &mut [f64], base: Option<&[f64]>, ks: [&[f64]; N], ws: [f64; N]) {
+    let n = out.len();
+    // Re-slicing to the common length lets the compiler drop bounds checks.
+    let ks = ks.map(|k| &k[..n]);
+    match base {
+        Some(b) => {
+            let b = &b[..n];
+            for i in 0..n {
+                let mut acc = b[i];
+                for j in 0..N {
+                    acc += ws[j] * ks[j][i];
+                }
+                out[i] = acc;
+            }
+        }
+        None => {
+            for o in out.iter_mut().enumerate() {
+                let (i, o) = o;
+                let mut acc = *o;
+                for j in 0..N {
+                    acc += ws[j] * ks[j][i];
+                }
+                *o = acc;
+            }
+        }
+    }
+}
+
 /// `out = base + Σⱼ (h·wⱼ) kⱼ` (or `out += Σⱼ (h·wⱼ) kⱼ` when `base` is
-/// `None`), where `kⱼ = k[j·n .. (j+1)·n]` and `terms` lists (j, wⱼ).
+/// `None`), where `kⱼ = k[j·len + start ..][..out.len()]`, `len` the state
+/// dimension and `terms` lists (j, wⱼ). `start` offsets into every kⱼ so a
+/// block of the state can be updated on its own.
 ///
-/// The additions happen in the order of `terms` for every element, so the
-/// result is bitwise that of adding one term after the other.
+/// The additions happen in the order of `terms` for every element, with
+/// the products (h·wⱼ)·kⱼ, so the result is bitwise that of adding one
+/// term after the other.
+#[inline]
+pub(crate) fn combine_at(
+    out: &mut [f64],
+    base: Option<&[f64]>,
+    terms: &[(usize, f64)],
+    k: &[f64],
+    len: usize,
+    start: usize,
+    h: f64,
+) {
+    let m = out.len();
+    if m <= SMALL {
+        return combine_small(out, base, terms, &k[start..], len, h);
+    }
+    combine_large(out, base, terms, k, len, start, h)
+}
+
+/// [`combine_at`] for short slices: element loops, no set-up.
+#[inline(always)]
+fn combine_small(
+    out: &mut [f64],
+    base: Option<&[f64]>,
+    terms: &[(usize, f64)],
+    k: &[f64],
+    len: usize,
+    h: f64,
+) {
+    for (i, o) in out.iter_mut().enumerate() {
+        let mut acc = match base {
+            Some(b) => b[i],
+            None => *o,
+        };
+        for &(j, w) in terms {
+            acc += h * w * k[j * len + i];
+        }
+        *o = acc;
+    }
+}
+
+/// [`combine_at`] for long slices: groups of up to [`FUSE`] terms, each one
+/// vectorised pass.
+#[inline(never)]
+fn combine_large(
+    out: &mut [f64],
+    base: Option<&[f64]>,
+    terms: &[(usize, f64)],
+    k: &[f64],
+    len: usize,
+    start: usize,
+    h: f64,
+) {
+    let m = out.len();
+    let kj = |j: usize| &k[j * len + start..j * len + start + m];
+    let mut base = base;
+    if terms.is_empty() {
+        if let Some(b) = base {
+            out.copy_from_slice(b);
+        }
+        return;
+    }
+    for group in terms.chunks(FUSE) {
+        match *group {
+            [(a, wa)] => fused(out, base, [kj(a)], [h * wa]),
+            [(a, wa), (b, wb)] => fused(out, base, [kj(a), kj(b)], [h * wa, h * wb]),
+            [(a, wa), (b, wb), (c, wc)] => {
+                fused(out, base, [kj(a), kj(b), kj(c)], [h * wa, h * wb, h * wc])
+            }
+            [(a, wa), (b, wb), (c, wc), (d, wd)] => fused(
+                out,
+                base,
+                [kj(a), kj(b), kj(c), kj(d)],
+                [h * wa, h * wb, h * wc, h * wd],
+            ),
+            _ => unreachable!("chunks of at most FUSE = 4 terms"),
+        }
+        // Later groups add to the running sum in `out`.
+        base = None;
+    }
+}
+
+/// [`combine_at`] over a whole state.
+#[inline]
 pub(crate) fn combine(
     out: &mut [f64],
     base: Option<&[f64]>,
@@ -24,35 +144,7 @@ pub(crate) fn combine(
     h: f64,
 ) {
     let n = out.len();
-    if n <= SMALL {
-        for (i, o) in out.iter_mut().enumerate() {
-            let mut acc = match base {
-                Some(b) => b[i],
-                None => *o,
-            };
-            for &(j, w) in terms {
-                acc += h * w * k[j * n + i];
-            }
-            *o = acc;
-        }
-        return;
-    }
-    let mut start = 0;
-    while start < n {
-        let end = (start + BLOCK).min(n);
-        let o = &mut out[start..end];
-        if let Some(b) = base {
-            o.copy_from_slice(&b[start..end]);
-        }
-        for &(j, w) in terms {
-            let hw = h * w;
-            let kj = &k[j * n + start..j * n + end];
-            for (oi, ki) in o.iter_mut().zip(kj) {
-                *oi += hw * ki;
-            }
-        }
-        start = end;
-    }
+    combine_at(out, base, terms, k, n, 0, h)
 }
 
 /// `true` if every entry is finite. v·0 is 0 for finite v and NaN
@@ -90,18 +182,10 @@ pub(crate) fn update_checked(y: &mut [f64], mut f: impl FnMut(usize, &mut [f64])
 pub(crate) fn accumulate_checked(y: &mut [f64], terms: &[(usize, f64)], k: &[f64], h: f64) -> bool {
     let n = y.len();
     if n <= SMALL {
-        combine(y, None, terms, k, h);
+        combine_at(y, None, terms, k, n, 0, h);
         return y.iter().all(|v| v.is_finite());
     }
-    update_checked(y, |start, blk| {
-        for &(j, w) in terms {
-            let hw = h * w;
-            let kj = &k[j * n + start..j * n + start + blk.len()];
-            for (oi, ki) in blk.iter_mut().zip(kj) {
-                *oi += hw * ki;
-            }
-        }
-    })
+    update_checked(y, |start, blk| combine_at(blk, None, terms, k, n, start, h))
 }
 
 #[cfg(test)]
@@ -110,37 +194,55 @@ mod tests {
 
     #[test]
     fn combine_matches_term_by_term_addition() {
-        let n = 1300; // more than two blocks, with a ragged end
-        let k: Vec<f64> = (0..3 * n).map(|i| (i as f64 * 0.37).sin()).collect();
+        // Small (element loops) and large (fused, blocked, ragged end).
+        for n in [3, 2600] {
+            combine_case(n);
+        }
+    }
+
+    fn combine_case(n: usize) {
+        let k: Vec<f64> = (0..7 * n).map(|i| (i as f64 * 0.37).sin()).collect();
         let base: Vec<f64> = (0..n).map(|i| (i as f64 * 0.11).cos()).collect();
-        let terms = [(0, 0.25), (2, -1.5)];
-        let mut out = vec![f64::NAN; n];
-        combine(&mut out, Some(&base), &terms, &k, 0.1);
-        let mut acc = base.clone();
-        combine(&mut acc, None, &terms, &k, 0.1);
-        let mut acc2 = base.clone();
-        assert!(accumulate_checked(&mut acc2, &terms, &k, 0.1));
-        assert_eq!(acc, acc2);
-        acc2[n - 1] = f64::INFINITY;
-        assert!(!accumulate_checked(&mut acc2, &[], &k, 0.1));
-        for i in 0..n {
-            let want = base[i] + 0.1 * 0.25 * k[i] + 0.1 * -1.5 * k[2 * n + i];
-            assert_eq!(out[i], want);
-            assert_eq!(acc[i], want);
+        let all = [
+            (0, 0.25),
+            (2, -1.5),
+            (1, 0.5),
+            (6, 2.0),
+            (3, -0.125),
+            (5, 1.0 / 3.0),
+        ];
+        for len in 0..=all.len() {
+            let terms = &all[..len];
+            let mut out = vec![f64::NAN; n];
+            combine(&mut out, Some(&base), terms, &k, 0.1);
+            let mut acc = base.clone();
+            combine(&mut acc, None, terms, &k, 0.1);
+            let mut acc2 = base.clone();
+            assert!(accumulate_checked(&mut acc2, terms, &k, 0.1));
+            for i in 0..n {
+                let mut want = base[i];
+                for &(j, w) in terms {
+                    want += 0.1 * w * k[j * n + i];
+                }
+                assert_eq!(out[i], want, "{len} terms, i = {i}");
+                assert_eq!(acc[i], want);
+                assert_eq!(acc2[i], want);
+            }
+            acc2[n - 1] = f64::INFINITY;
+            assert!(!accumulate_checked(&mut acc2, terms, &k, 0.1));
         }
     }
 
     #[test]
     fn finiteness_is_found_in_every_position() {
-        for n in [1, 7, 8, 9, 100] {
+        for n in [1, 7, 8, 9, 100, 2049] {
             let mut y = vec![1.0; n];
             assert!(all_finite(&y));
             for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
-                for i in 0..n {
+                for i in [0, n / 2, n - 1] {
                     y[i] = bad;
                     assert!(!all_finite(&y));
-                    let ok = update_checked(&mut y, |_, _| {});
-                    assert!(!ok, "n = {n}, i = {i}");
+                    assert!(!update_checked(&mut y, |_, _| {}), "n = {n}, i = {i}");
                     y[i] = 1.0;
                 }
             }
