@@ -145,9 +145,11 @@ fn pair<St: Stepper<Heat1d>>(
             b.iter_batched_ref(
                 || y0.clone(),
                 |y| {
+                    // The stats are discarded, as the hand loop has none:
+                    // criterion would otherwise store one per iteration.
                     stepper
                         .step(black_box(sys), 0.0, black_box(DT), y)
-                        .expect("stable step")
+                        .expect("stable step");
                 },
                 BatchSize::SmallInput,
             )
@@ -168,7 +170,7 @@ fn pair<St: Stepper<Heat1d>>(
             b.iter(|| {
                 stepper
                     .step(black_box(sys), 0.0, black_box(DT), black_box(&mut y))
-                    .expect("stable step")
+                    .expect("stable step");
             })
         });
         let mut y = y0;
