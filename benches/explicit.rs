@@ -16,6 +16,13 @@
 //! stepped in place (its mode decays by a factor 1 − 10⁻¹² per step).
 //!
 //! Run briefly: `cargo bench --bench explicit -- --warm-up-time 1 --measurement-time 3`.
+//!
+//! Measured 2026-12-12 on a shared 2-core Xeon under load average ≈ 6
+//! (criterion medians, each case run on its own, stepper and hand loop
+//! alternating, four rounds; median over rounds of stepper/hand): at
+//! n = 10⁶ forward_euler 1.07, ssp_rk2 1.09, ssp_rk3 1.23, rk4 1.09, with
+//! single rounds spread 0.8–1.8 by the load; at n = 2 2.7, 2.3, 1.7, 1.7
+//! (a fixed per-step overhead of ≈ 13–29 ns over the unchecked loop).
 
 use std::hint::black_box;
 
