@@ -10,9 +10,16 @@
 
 use crate::OdeSystem;
 
-/// The increment δⱼ for component value `yj`.
-fn increment(yj: f64) -> f64 {
-    let d = f64::EPSILON.sqrt() * yj.abs().max(1.0);
+/// Relative increment for nonlinear f: √ε balances truncation and rounding.
+pub(crate) const NONLINEAR_STEP: f64 = 1.490_116_119_384_765_6e-8;
+/// Relative increment for linear f: a difference quotient of a linear map
+/// has no truncation error, so a unit-scale increment leaves only the
+/// O(ε|f|/δ) rounding error, ≈ ε instead of √ε.
+pub(crate) const LINEAR_STEP: f64 = 1.0;
+
+/// The increment δⱼ = rel·max(|yⱼ|, 1), rounded to what y + δ can represent.
+fn increment(yj: f64, rel: f64) -> f64 {
+    let d = rel * yj.abs().max(1.0);
     // The increment actually applied, so the quotient divides by it exactly.
     (yj + d) - yj
 }
@@ -46,10 +53,25 @@ pub fn fd_jacobian<S: OdeSystem + ?Sized>(
     y_work: &mut [f64],
     f_work: &mut [f64],
 ) {
+    fd_jacobian_rel(sys, t, y, f0, jac, y_work, f_work, NONLINEAR_STEP);
+}
+
+/// [`fd_jacobian`] with a chosen relative increment.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn fd_jacobian_rel<S: OdeSystem + ?Sized>(
+    sys: &S,
+    t: f64,
+    y: &[f64],
+    f0: &[f64],
+    jac: &mut [f64],
+    y_work: &mut [f64],
+    f_work: &mut [f64],
+    rel: f64,
+) {
     let n = y.len();
     y_work.copy_from_slice(y);
     for j in 0..n {
-        let d = increment(y[j]);
+        let d = increment(y[j], rel);
         y_work[j] = y[j] + d;
         sys.rhs(t, y_work, f_work);
         y_work[j] = y[j];
@@ -102,13 +124,14 @@ pub(crate) fn fd_jacobian_sparse<S: OdeSystem + ?Sized>(
     y_work: &mut [f64],
     f_work: &mut [f64],
     incr: &mut [f64],
+    rel: f64,
 ) {
     let (color, ncolors) = coloring;
     for c in 0..ncolors {
         y_work.copy_from_slice(y);
         for j in 0..y.len() {
             if color[j] == c {
-                incr[j] = increment(y[j]);
+                incr[j] = increment(y[j], rel);
                 y_work[j] = y[j] + incr[j];
             }
         }

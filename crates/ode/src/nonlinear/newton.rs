@@ -2,7 +2,9 @@
 
 use std::cell::{Cell, RefCell};
 
-use super::jacobian::{color_columns, fd_jacobian, fd_jacobian_sparse, fd_jvp};
+use super::jacobian::{
+    LINEAR_STEP, NONLINEAR_STEP, color_columns, fd_jacobian_rel, fd_jacobian_sparse, fd_jvp,
+};
 use crate::linear::{
     Cg, CgParams, DenseLu, LinearOperator, LinearSolver, SparseLu, coo_matvec, dense_matvec,
 };
@@ -505,11 +507,25 @@ impl Newton {
         self.y_j.copy_from_slice(y);
         self.have_f_j = false;
         let n = self.n;
+        let rel = if sys.is_linear() {
+            LINEAR_STEP
+        } else {
+            NONLINEAR_STEP
+        };
         match &mut self.jac {
             Jac::Dense(j) => {
                 if !sys.jacobian(t, y, j) {
                     sys.rhs(t, y, &mut self.f_j);
-                    fd_jacobian(sys, t, y, &self.f_j, j, &mut self.y_work, &mut self.f_work);
+                    fd_jacobian_rel(
+                        sys,
+                        t,
+                        y,
+                        &self.f_j,
+                        j,
+                        &mut self.y_work,
+                        &mut self.f_work,
+                        rel,
+                    );
                     stats.rhs_evals += 1 + n as u64;
                     self.have_f_j = true;
                 }
@@ -534,6 +550,7 @@ impl Newton {
                         &mut self.y_work,
                         &mut self.f_work,
                         incr,
+                        rel,
                     );
                     stats.rhs_evals += 1 + col.1 as u64;
                     self.have_f_j = true;
