@@ -411,9 +411,14 @@ impl Newton {
         if self.c_factored != Some(c) {
             self.factor(sys, t_step, c, stats)?;
         }
-        self.z0.copy_from_slice(z);
-        let mut restarted = false;
+        // `exact_step`: J was evaluated at the iterate the next δ starts
+        // from, so δ is a true Newton step. Divergence is a true Newton step
+        // larger than the previous true Newton step (or a non-finite one); a
+        // modified step that grows (θ ≥ 1 against the previous step with the
+        // same J) is undone and retried with J at its starting point.
+        let mut exact_step = needs_jac;
         let mut prev: Option<f64> = None;
+        let mut prev_exact: Option<f64> = None;
         let mut iters = 0usize;
         loop {
             sys.rhs(tau, z, &mut self.res);
@@ -424,6 +429,7 @@ impl Newton {
             let residual = rms(&self.res);
             self.delta.copy_from_slice(&self.res);
             self.solve_linear(sys, t_step, c, stats)?;
+            self.z0.copy_from_slice(z);
             for (zi, d) in z.iter_mut().zip(&self.delta) {
                 *zi += d;
             }
@@ -433,61 +439,59 @@ impl Newton {
                 return Ok(());
             }
             let norm = weighted_rms(&self.delta, z, psi, self.params.rtol, self.params.atol);
-            if norm <= 1.0 {
+            let finite = norm.is_finite() && residual.is_finite();
+            if norm <= 1.0 && finite {
                 return Ok(());
             }
-            let theta = match prev {
-                _ if !norm.is_finite() || !residual.is_finite() => f64::INFINITY,
-                Some(p) => norm / p,
-                None => 0.0,
-            };
-            let stale = !self.jac_fresh;
-            if theta >= 1.0 {
-                if stale && !restarted {
-                    // A Jacobian from an earlier step may simply be too old.
-                    restarted = true;
-                    z.copy_from_slice(&self.z0);
-                    self.linearize(sys, t_step, tau, z, stats)?;
-                    self.factor(sys, t_step, c, stats)?;
-                    prev = None;
-                    iters = 0;
-                    continue;
-                }
+            let was_exact = exact_step;
+            exact_step = false;
+            if was_exact && (!finite || prev_exact.is_some_and(|p| norm >= p)) {
                 return Err(OdeError::NewtonDiverged {
                     t: t_step,
                     iterations: iters,
                     residual,
                 });
             }
+            let theta = match prev {
+                _ if !finite => f64::INFINITY,
+                Some(p) => norm / p,
+                None => 0.0,
+            };
+            if was_exact {
+                prev_exact = Some(norm);
+            }
+            if theta >= 1.0 {
+                // Undo the modified step; linearize where it started.
+                z.copy_from_slice(&self.z0);
+                self.linearize(sys, t_step, tau, z, stats)?;
+                self.factor(sys, t_step, c, stats)?;
+                exact_step = true;
+                prev = None;
+            } else {
+                prev = Some(norm);
+            }
             if iters >= self.params.max_iters {
-                if stale && !restarted {
-                    restarted = true;
-                    z.copy_from_slice(&self.z0);
-                    self.linearize(sys, t_step, tau, z, stats)?;
-                    self.factor(sys, t_step, c, stats)?;
-                    prev = None;
-                    iters = 0;
-                    continue;
-                }
                 return Err(OdeError::NewtonNotConverged {
                     t: t_step,
                     iterations: iters,
                     residual,
                 });
             }
+            if exact_step {
+                continue;
+            }
             // Hairer–Wanner's rate test: with contraction θ the remaining
             // iterations reduce the increment at best to θ^(left)·‖δ‖.
             let left = (self.params.max_iters - iters) as i32;
             let too_slow = theta > self.params.refresh_rate
-                || (prev.is_some() && theta.powi(left) / (1.0 - theta) * norm > 1.0);
+                || (theta > 0.0 && theta.powi(left) / (1.0 - theta) * norm > 1.0);
             if mode == NewtonMode::Full || too_slow {
-                // Re-linearize where we are: the next step is a full Newton step.
+                // Re-linearize where we are: the next step is a Newton step.
                 self.linearize(sys, t_step, tau, z, stats)?;
                 self.factor(sys, t_step, c, stats)?;
+                exact_step = true;
                 prev = None;
-                continue;
             }
-            prev = Some(norm);
         }
     }
 
