@@ -7,6 +7,12 @@
 //! O(ε|f|/δⱼ); scaling δ with |yⱼ| balances both at ≈ √ε relative for
 //! components of any magnitude. (δ is rounded to a representable increment
 //! by recomputing it as (yⱼ + δⱼ) − yⱼ.)
+//!
+//! Central differences (f(y + δⱼeⱼ) − f(y − δⱼeⱼ))/(2δⱼ) with
+//! δⱼ = ε^{1/3}·max(|yⱼ|, 1) cost 2n evaluations and have error
+//! O(δ²|∂³f|) + O(ε|f|/δ) ≈ ε^{2/3}: exact up to rounding for quadratic f
+//! (chemical kinetics such as Robertson's), where a forward difference
+//! returns δ·∂²f/2 even for an entry that is exactly zero.
 
 use crate::OdeSystem;
 
@@ -16,6 +22,61 @@ pub(crate) const NONLINEAR_STEP: f64 = 1.490_116_119_384_765_6e-8;
 /// has no truncation error, so a unit-scale increment leaves only the
 /// O(ε|f|/δ) rounding error, ≈ ε instead of √ε.
 pub(crate) const LINEAR_STEP: f64 = 1.0;
+
+/// Relative increment of central differences: ε^{1/3}.
+pub(crate) const CENTRAL_STEP: f64 = 6.055_454_452_393_343e-6;
+
+/// How a finite-difference Jacobian is formed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum FdScheme {
+    /// Forward differences, n extra rhs evaluations, error ≈ √ε (default).
+    #[default]
+    Forward,
+    /// Central differences, 2n rhs evaluations, error ≈ ε^{2/3}.
+    Central,
+}
+
+/// Dense central-difference Jacobian, column-major; `y_work`, `f_plus`,
+/// `f_minus` are scratch of length n. Costs 2n rhs evaluations.
+///
+/// ```
+/// use ode::{OdeSystem, nonlinear::fd_jacobian_central};
+/// /// y' = 3·10⁷ y² (a stiff quadratic rate): central differences are exact.
+/// struct Rate;
+/// impl OdeSystem for Rate {
+///     fn dim(&self) -> usize { 1 }
+///     fn rhs(&self, _t: f64, y: &[f64], d: &mut [f64]) { d[0] = 3e7 * y[0] * y[0]; }
+/// }
+/// let (mut j, mut w, mut fp, mut fm) = ([0.0], [0.0], [0.0], [0.0]);
+/// fd_jacobian_central(&Rate, 0.0, &[0.0], &mut j, &mut w, &mut fp, &mut fm);
+/// assert_eq!(j[0], 0.0); // a forward difference would give 3e7·√ε ≈ 0.45
+/// ```
+pub fn fd_jacobian_central<S: OdeSystem + ?Sized>(
+    sys: &S,
+    t: f64,
+    y: &[f64],
+    jac: &mut [f64],
+    y_work: &mut [f64],
+    f_plus: &mut [f64],
+    f_minus: &mut [f64],
+) {
+    let n = y.len();
+    y_work.copy_from_slice(y);
+    for j in 0..n {
+        let d = CENTRAL_STEP * y[j].abs().max(1.0);
+        let (up, down) = (y[j] + d, y[j] - d);
+        y_work[j] = up;
+        sys.rhs(t, y_work, f_plus);
+        y_work[j] = down;
+        sys.rhs(t, y_work, f_minus);
+        y_work[j] = y[j];
+        let width = up - down;
+        let col = &mut jac[j * n..(j + 1) * n];
+        for ((c, fp), fm) in col.iter_mut().zip(f_plus.iter()).zip(f_minus.iter()) {
+            *c = (fp - fm) / width;
+        }
+    }
+}
 
 /// The increment δⱼ = rel·max(|yⱼ|, 1), rounded to what y + δ can represent.
 fn increment(yj: f64, rel: f64) -> f64 {

@@ -12,5 +12,5 @@
 mod jacobian;
 mod newton;
 
-pub use jacobian::fd_jacobian;
+pub use jacobian::{FdScheme, fd_jacobian, fd_jacobian_central};
 pub use newton::{LinearChoice, Newton, NewtonMode, NewtonParams};

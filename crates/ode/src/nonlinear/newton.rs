@@ -3,7 +3,8 @@
 use std::cell::{Cell, RefCell};
 
 use super::jacobian::{
-    LINEAR_STEP, NONLINEAR_STEP, color_columns, fd_jacobian_rel, fd_jacobian_sparse, fd_jvp,
+    FdScheme, LINEAR_STEP, NONLINEAR_STEP, color_columns, fd_jacobian_central, fd_jacobian_rel,
+    fd_jacobian_sparse, fd_jvp,
 };
 use crate::linear::{
     Cg, CgParams, DenseLu, LinearOperator, LinearSolver, SparseLu, coo_matvec, dense_matvec,
@@ -66,7 +67,12 @@ pub struct NewtonParams {
     pub rtol: f64,
     /// Absolute tolerance (same units as y). Default 1e-12.
     pub atol: f64,
-    /// Iteration cap per stage solve (per Jacobian). Default 12.
+    /// Finite-difference scheme for a dense J when the system has no
+    /// analytic one. Default [`FdScheme::Forward`] (n rhs evaluations);
+    /// [`FdScheme::Central`] costs 2n and is exact for quadratic f. The
+    /// sparse (coloured) and matrix-free differences are always forward.
+    pub fd: FdScheme,
+    /// Iteration cap per stage solve. Default 12.
     pub max_iters: usize,
     /// Contraction rate θ = ‖δₖ‖/‖δₖ₋₁‖ above which modified Newton
     /// re-evaluates the Jacobian at the current iterate (also done when
@@ -83,6 +89,7 @@ impl Default for NewtonParams {
             linear: LinearChoice::DenseLu,
             rtol: 1e-10,
             atol: 1e-12,
+            fd: FdScheme::Forward,
             max_iters: 12,
             refresh_rate: 0.3,
         }
@@ -520,18 +527,24 @@ impl Newton {
             Jac::Dense(j) => {
                 if !sys.jacobian(t, y, j) {
                     sys.rhs(t, y, &mut self.f_j);
-                    fd_jacobian_rel(
-                        sys,
-                        t,
-                        y,
-                        &self.f_j,
-                        j,
-                        &mut self.y_work,
-                        &mut self.f_work,
-                        rel,
-                    );
-                    stats.rhs_evals += 1 + n as u64;
                     self.have_f_j = true;
+                    if self.params.fd == FdScheme::Central && !sys.is_linear() {
+                        let fm = self.jvp_work.get_mut();
+                        fd_jacobian_central(sys, t, y, j, &mut self.y_work, &mut self.f_work, fm);
+                        stats.rhs_evals += 1 + 2 * n as u64;
+                    } else {
+                        fd_jacobian_rel(
+                            sys,
+                            t,
+                            y,
+                            &self.f_j,
+                            j,
+                            &mut self.y_work,
+                            &mut self.f_work,
+                            rel,
+                        );
+                        stats.rhs_evals += 1 + n as u64;
+                    }
                 }
             }
             Jac::Sparse {
