@@ -6,7 +6,7 @@
 mod implicit_common;
 
 use implicit_common::{Oscillator, Scalar};
-use ode::{Catalog, Complex64, Stepper};
+use ode::{Catalog, Complex64};
 
 const LAMBDA: f64 = -1e6;
 const DT: f64 = 1.0;
@@ -94,7 +94,7 @@ fn backward_euler_damps_an_oscillation_far_more_than_the_exact_solution() {
     // λ = −0.1 + 10i, Δt = 1 (Δt|λ| ≈ 10): exact |e^{λΔt}| = e^{−0.1} ≈ 0.905
     // per step; backward Euler |1/(1 − λΔt)| = 1/|1.1 − 10i| ≈ 0.0994.
     let sys = Oscillator { re: -0.1, im: 10.0 };
-    let steps = 5;
+    let steps: i32 = 5;
     let cat = Catalog::standard();
     let amplitude = |id: &str| {
         let mut s = cat.build(id, 2).unwrap();
@@ -106,7 +106,7 @@ fn backward_euler_damps_an_oscillation_far_more_than_the_exact_solution() {
     };
     let exact = (-0.1 * steps as f64).exp();
     let be = amplitude("backward_euler");
-    let be_theory = Complex64::new(1.1, -10.0).inv().norm().powi(steps as i32);
+    let be_theory = Complex64::new(1.1, -10.0).inv().norm().powi(steps);
     assert!(
         (be - be_theory).abs() < 1e-10 * be_theory,
         "{be} vs {be_theory}"
@@ -115,9 +115,7 @@ fn backward_euler_damps_an_oscillation_far_more_than_the_exact_solution() {
     // The trapezoidal rule keeps |R(iω − 0.1)| close to the exact damping.
     let tr = amplitude("trapezoidal");
     let z = Complex64::new(-0.1, 10.0);
-    let tr_theory = ((1.0 + z / 2.0) / (1.0 - z / 2.0))
-        .norm()
-        .powi(steps as i32);
+    let tr_theory = ((1.0 + z / 2.0) / (1.0 - z / 2.0)).norm().powi(steps);
     assert!((tr - tr_theory).abs() < 1e-10);
     assert!(tr > 0.5 * exact, "trapezoidal {tr} vs exact {exact}");
 }

@@ -44,7 +44,7 @@ fn newton_reports_divergence_with_iterations_and_residual() {
                 residual,
             }) => {
                 assert_eq!(t, 0.0);
-                assert!(iterations >= 2 && iterations < 12, "{mode:?}: {iterations}");
+                assert!((2..12).contains(&iterations), "{mode:?}: {iterations}");
                 // The residual is |arctan(z − 3)| at a far iterate: close to π/2.
                 assert!(residual > 1.0 && residual < std::f64::consts::FRAC_PI_2);
             }
