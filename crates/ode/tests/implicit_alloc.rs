@@ -76,7 +76,11 @@ fn the_counter_sees_allocations() {
 fn dense_steps_do_not_allocate_for_every_method_and_newton_mode() {
     let vdp = VanDerPol { mu: 1000.0 };
     for id in ode::implicit::IDS {
-        for mode in [NewtonMode::Modified, NewtonMode::Full, NewtonMode::Linearized] {
+        for mode in [
+            NewtonMode::Modified,
+            NewtonMode::Full,
+            NewtonMode::Linearized,
+        ] {
             for fd in [FdScheme::Forward, FdScheme::Central] {
                 let cfg = ImplicitConfig {
                     newton: NewtonParams {

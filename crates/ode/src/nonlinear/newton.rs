@@ -72,6 +72,12 @@ pub struct NewtonParams {
     /// [`FdScheme::Central`] costs 2n and is exact for quadratic f. The
     /// sparse (coloured) and matrix-free differences are always forward.
     pub fd: FdScheme,
+    /// Relative change of c = Δt·aᵢᵢ up to which modified Newton keeps the
+    /// factorization of W = I − cJ (the iteration still converges, to the
+    /// root of the current c, at a rate ≈ |Δc/c|·‖cJ‖/‖W‖). Default 0.2.
+    /// One-shot solves (linear fast path, linearized mode) always refactor
+    /// unless c agrees to 1e-12.
+    pub refactor_tol: f64,
     /// Iteration cap per stage solve. Default 12.
     pub max_iters: usize,
     /// Contraction rate θ = ‖δₖ‖/‖δₖ₋₁‖ above which modified Newton
@@ -90,6 +96,7 @@ impl Default for NewtonParams {
             rtol: 1e-10,
             atol: 1e-12,
             fd: FdScheme::Forward,
+            refactor_tol: 0.2,
             max_iters: 12,
             refresh_rate: 0.3,
         }
@@ -117,6 +124,9 @@ impl NewtonParams {
         }
         if self.max_iters == 0 {
             return Err(bad("newton.max_iters", 0.0, ">= 1"));
+        }
+        if !(self.refactor_tol >= 0.0 && self.refactor_tol < 1.0) {
+            return Err(bad("newton.refactor_tol", self.refactor_tol, "in [0, 1)"));
         }
         if !(self.refresh_rate > 0.0 && self.refresh_rate < 1.0) {
             return Err(bad("newton.refresh_rate", self.refresh_rate, "in (0, 1)"));
@@ -415,7 +425,18 @@ impl Newton {
         if needs_jac {
             self.linearize(sys, t_step, tau, z, stats)?;
         }
-        if self.c_factored != Some(c) {
+        // Drivers land on output times with steps that differ in the last
+        // bits, and adaptive steps change by small factors: a one-shot solve
+        // needs W exactly (rounding-level c), an iterated one only a good W.
+        let tol = if one_shot || mode == NewtonMode::Full {
+            1e-12
+        } else {
+            self.params.refactor_tol
+        };
+        if !self
+            .c_factored
+            .is_some_and(|cf| ((c - cf) / cf).abs() <= tol)
+        {
             self.factor(sys, t_step, c, stats)?;
         }
         // `exact_step`: J was evaluated at the iterate the next δ starts
