@@ -148,6 +148,82 @@ fn every_linear_solver_reproduces_the_discrete_eigenmode_decay() {
     }
 }
 
+/// The heat system without its J·v: CG then multiplies by the stored
+/// sparse Jacobian.
+struct NoJvp<'a>(&'a Heat2d);
+
+impl OdeSystem for NoJvp<'_> {
+    fn dim(&self) -> usize {
+        self.0.dim()
+    }
+    fn rhs(&self, t: f64, y: &[f64], d: &mut [f64]) {
+        self.0.rhs(t, y, d)
+    }
+    fn jacobian_pattern(&self) -> Option<Vec<(usize, usize)>> {
+        self.0.jacobian_pattern()
+    }
+    fn jacobian_sparse_values(&self, t: f64, y: &[f64], v: &mut [f64]) -> bool {
+        self.0.jacobian_sparse_values(t, y, v)
+    }
+    fn is_linear(&self) -> bool {
+        true
+    }
+}
+
+#[test]
+fn cg_products_from_jvp_stored_sparse_j_and_finite_differences_agree() {
+    let heat = Heat2d::new(10);
+    let (y0, lambda) = heat.eigenmode();
+    let dt = 1e-3;
+    let cfg = ImplicitConfig {
+        newton: NewtonParams {
+            linear: LinearChoice::Cg(CgParams {
+                rel_tol: 1e-12,
+                ..CgParams::default()
+            }),
+            ..NewtonParams::default()
+        },
+    };
+    let r = 1.0 / (1.0 - lambda * dt); // backward Euler on the eigenmode
+    let no_jvp = NoJvp(&heat);
+    // Only rhs: J·v by finite differences, no Jacobi (no diagonal known).
+    struct RhsOnly<'a>(&'a Heat2d);
+    impl OdeSystem for RhsOnly<'_> {
+        fn dim(&self) -> usize {
+            self.0.dim()
+        }
+        fn rhs(&self, t: f64, y: &[f64], d: &mut [f64]) {
+            self.0.rhs(t, y, d)
+        }
+        fn is_linear(&self) -> bool {
+            true
+        }
+    }
+    let rhs_only = RhsOnly(&heat);
+    let systems: [(&str, &dyn OdeSystem, f64); 3] = [
+        ("jvp", &heat, 1e-10),
+        ("sparse", &no_jvp, 1e-10),
+        ("fd", &rhs_only, 1e-6),
+    ];
+    for (name, sys, tol) in systems {
+        let mut s = Dirk::backward_euler_with(heat.dim(), cfg).unwrap();
+        let mut y = y0.clone();
+        let st = Stepper::<dyn OdeSystem>::step(&mut s, sys, 0.0, dt, &mut y).unwrap();
+        let err = y
+            .iter()
+            .zip(&y0)
+            .map(|(a, b)| (a - r * b).abs())
+            .fold(0.0, f64::max);
+        assert!(err < tol, "{name}: error {err:e}");
+        assert!(st.cg_iters > 0);
+        if name == "fd" {
+            // One rhs per CG product (plus the residual and f at the
+            // linearization point).
+            assert!(st.rhs_evals >= st.cg_iters, "{st:?}");
+        }
+    }
+}
+
 #[test]
 fn sparse_lu_without_a_pattern_is_a_clear_error() {
     let cfg = ImplicitConfig {

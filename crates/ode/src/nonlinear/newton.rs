@@ -24,10 +24,11 @@ pub enum LinearChoice {
     /// step, which therefore allocates), numeric refactorization per Jacobian.
     SparseLu,
     /// Matrix-free CG with these parameters. W must be SPD (J symmetric and
-    /// c·λ_max(J) < 1, e.g. diffusion). Uses the sparse Jacobian if the system
-    /// has a pattern (then Jacobi-preconditioned), else J·v from
-    /// [`jvp`](OdeSystem::jvp) or by one finite difference per product
-    /// (unpreconditioned).
+    /// c·λ_max(J) < 1, e.g. diffusion). Products J·v come from the system's
+    /// [`jvp`](OdeSystem::jvp) if it has one, else from the stored sparse
+    /// Jacobian, else from one finite difference per product. Jacobi
+    /// preconditioning needs diag(J), i.e. a sparse pattern; without one CG
+    /// runs unpreconditioned.
     Cg(CgParams),
 }
 
@@ -173,6 +174,9 @@ struct IterationMatrix<'a, S: ?Sized> {
     f0: &'a [f64],
     work: &'a RefCell<Vec<f64>>,
     fd_evals: &'a Cell<u64>,
+    /// Apply stored sparse J through the system's analytic J·v instead
+    /// (matrix-free CG: a stencil beats a triplet product).
+    use_jvp: bool,
 }
 
 impl<S: OdeSystem + ?Sized> LinearOperator for IterationMatrix<'_, S> {
@@ -182,6 +186,9 @@ impl<S: OdeSystem + ?Sized> LinearOperator for IterationMatrix<'_, S> {
     fn apply(&self, x: &[f64], out: &mut [f64]) {
         match self.jac {
             Jac::Dense(j) => dense_matvec(self.n, j, x, out),
+            Jac::Sparse { .. } | Jac::MatrixFree(true) if self.use_jvp => {
+                self.sys.jvp(self.t, self.y, x, out);
+            }
             Jac::Sparse {
                 pattern, values, ..
             } => coo_matvec(pattern, values, x, out),
@@ -316,6 +323,7 @@ pub struct Newton {
     f_work: Vec<f64>,
     jvp_work: RefCell<Vec<f64>>,
     fd_evals: Cell<u64>,
+    use_jvp: bool,
 }
 
 /// `LinearSolver + Debug`, so `Newton` can derive `Debug`.
@@ -353,6 +361,7 @@ impl Newton {
             f_work: vec![0.0; n],
             jvp_work: RefCell::new(vec![0.0; n]),
             fd_evals: Cell::new(0),
+            use_jvp: false,
         })
     }
 
@@ -574,6 +583,8 @@ impl Newton {
                 coloring,
                 incr,
             } => {
+                self.use_jvp = matches!(self.params.linear, LinearChoice::Cg(_))
+                    && sys.jvp(t, y, y, &mut self.f_work);
                 if !sys.jacobian_sparse_values(t, y, values) {
                     let col = coloring.get_or_insert_with(|| color_columns(n, pattern));
                     sys.rhs(t, y, &mut self.f_j);
@@ -596,6 +607,7 @@ impl Newton {
             }
             Jac::MatrixFree(analytic) => {
                 *analytic = sys.jvp(t, y, y, &mut self.f_work);
+                self.use_jvp = *analytic;
                 if !*analytic {
                     sys.rhs(t, y, &mut self.f_j);
                     stats.rhs_evals += 1;
@@ -669,6 +681,7 @@ impl Newton {
             f0: &self.f_j,
             work: &self.jvp_work,
             fd_evals: &self.fd_evals,
+            use_jvp: self.use_jvp,
         };
         let solver = self
             .solver
@@ -701,6 +714,7 @@ impl Newton {
             f0: &self.f_j,
             work: &self.jvp_work,
             fd_evals: &self.fd_evals,
+            use_jvp: self.use_jvp,
         };
         let solver = self
             .solver
