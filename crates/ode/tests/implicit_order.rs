@@ -80,3 +80,41 @@ fn orders_on_a_non_autonomous_problem_with_fd_jacobian() {
         CosSquare::exact(0.5, 2.0),
     );
 }
+
+/// Orders on the catalog problems with exact solutions that are smooth
+/// enough for ≥ 5 step sizes (the manufactured non-autonomous Riccati, where
+/// wrong stage times would cost order, and the complex linear mode).
+#[test]
+fn orders_on_catalog_problems_with_exact_solutions() {
+    use ode::problems::{self, Problem};
+    // |λ| = |−½ + 4i| ≈ 4: start at Δt|λ| ≈ 0.05 to be in the asymptotic range.
+    for (name, scale) in [("riccati_manufactured", 1.0), ("linear_complex", 0.125)] {
+        let dts: Vec<f64> = DTS.iter().map(|d| d * scale).collect();
+        let p = problems::by_name(name).unwrap();
+        let sys: &(dyn OdeSystem + 'static) = p.as_ref();
+        let n = sys.dim();
+        let t1 = p.t1();
+        let mut exact = vec![0.0; n];
+        assert!(p.exact(t1, &mut exact));
+        for (id, order) in EXPECTED {
+            let errs: Vec<f64> = dts
+                .iter()
+                .map(|&dt| {
+                    let mut s = Catalog::standard().build(id, n).unwrap();
+                    let mut y = p.y0();
+                    integrate_fixed(s.as_mut(), sys, p.t0(), t1, dt, &mut y, |_, _| {}).unwrap();
+                    y.iter()
+                        .zip(&exact)
+                        .map(|(a, b)| (a - b).abs())
+                        .fold(0.0, f64::max)
+                })
+                .collect();
+            let q = fitted_order(&dts, &errs);
+            eprintln!("{id} on {name}: fitted order {q:.3} {errs:?}");
+            assert!(
+                (q - order).abs() <= 0.1,
+                "{id} on {name}: order {q:.3} ({errs:?})"
+            );
+        }
+    }
+}

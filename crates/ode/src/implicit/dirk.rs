@@ -9,7 +9,8 @@ use crate::stepper::{Method, StabilityProperties, StepStats, Stepper};
 use crate::tableau::Tableau;
 use crate::{OdeError, OdeSystem};
 
-/// Configuration of an implicit stepper.
+/// Configuration of an implicit stepper: the Newton iteration and the linear
+/// solver behind it (lecture slide "Backward Euler": "linearize, solve").
 ///
 /// ```
 /// use ode::implicit::{Dirk, ImplicitConfig};
@@ -32,7 +33,9 @@ pub struct ImplicitConfig {
     pub newton: NewtonParams,
 }
 
-/// A diagonally implicit Runge–Kutta stepper driven by a [`Tableau`].
+/// A diagonally implicit Runge–Kutta stepper driven by a [`Tableau`]
+/// (lecture slides "Backward Euler" and "Trapezoidal Rule": "equation is
+/// implicit in yⁿ⁺¹ ... Newton iteration").
 ///
 /// Stage i solves Zᵢ = yₙ + Δt Σ_{j<i} aᵢⱼkⱼ + Δt aᵢᵢ f(tₙ + cᵢΔt, Zᵢ) by
 /// Newton (a stage with aᵢᵢ = 0 is explicit), and kᵢ = (Zᵢ − ψᵢ)/(Δt aᵢᵢ) is

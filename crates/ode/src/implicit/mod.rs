@@ -21,7 +21,7 @@ pub use dirk::{Dirk, ImplicitConfig};
 
 use crate::catalog::{Catalog, Family};
 
-/// The ids registered by [`register`], in order.
+/// The ids this module registers in [`Catalog::standard`], in order.
 pub const IDS: [&str; 5] = [
     "backward_euler",
     "trapezoidal",

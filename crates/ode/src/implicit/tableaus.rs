@@ -16,7 +16,7 @@ const A_ONLY: StabilityProperties = StabilityProperties {
 };
 
 /// Backward Euler, yₙ₊₁ = yₙ + Δt f(tₙ₊₁, yₙ₊₁) (slide "Backward Euler"):
-/// A = [1], b = [1], c = [1]. Order 1; R(z) = 1/(1 − z), A- and L-stable
+/// A = (1), b = (1), c = (1). Order 1; R(z) = 1/(1 − z), A- and L-stable
 /// (slide "Backward Euler: Stability": "works for all Δt").
 pub fn backward_euler() -> (Tableau, StabilityProperties) {
     let t = Tableau::new("backward_euler", 1, vec![vec![1.0]], vec![1.0], vec![1.0])
@@ -41,7 +41,7 @@ pub fn trapezoidal() -> (Tableau, StabilityProperties) {
 }
 
 /// Implicit midpoint rule, yₙ₊₁ = yₙ + Δt f(tₙ + Δt/2, (yₙ + yₙ₊₁)/2):
-/// A = [½], b = [1], c = [½]. Order 2 (symplectic); same R(z) as the
+/// A = (½), b = (1), c = (½). Order 2 (symplectic); same R(z) as the
 /// trapezoidal rule, A-stable, not L-stable.
 pub fn implicit_midpoint() -> (Tableau, StabilityProperties) {
     let t = Tableau::new(
