@@ -86,7 +86,7 @@ fn orders_on_a_non_autonomous_problem_with_fd_jacobian() {
 /// wrong stage times would cost order, and the complex linear mode).
 #[test]
 fn orders_on_catalog_problems_with_exact_solutions() {
-    use ode::problems::{self, Problem};
+    use ode::problems;
     // |λ| = |−½ + 4i| ≈ 4: start at Δt|λ| ≈ 0.05 to be in the asymptotic range.
     for (name, scale) in [("riccati_manufactured", 1.0), ("linear_complex", 0.125)] {
         let dts: Vec<f64> = DTS.iter().map(|d| d * scale).collect();
