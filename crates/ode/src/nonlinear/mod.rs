@@ -11,6 +11,7 @@
 
 mod jacobian;
 mod newton;
+mod params;
 
 pub use jacobian::{FdScheme, fd_jacobian, fd_jacobian_central};
 pub use newton::{LinearChoice, Newton, NewtonMode, NewtonParams};
