@@ -227,6 +227,33 @@ fn choices(n: usize) -> Vec<(&'static str, LinearChoice)> {
     v
 }
 
+/// The stepper of one case, built and warmed up on first use, so a
+/// criterion filter skips the set-up (the dense 10⁴ factorization) too.
+fn ready<'a>(
+    slot: &'a mut Option<Dirk>,
+    id: &str,
+    name: &str,
+    linear: LinearChoice,
+    sys: &Heat2d,
+    y0: &[f64],
+) -> &'a mut Dirk {
+    slot.get_or_insert_with(|| {
+        let n = sys.dim();
+        let mut s = Dirk::by_id(id, n, config(linear)).unwrap();
+        // Warm-up step: J, factorization / preconditioner.
+        let mut y = y0.to_vec();
+        let first = s.step(sys, 0.0, DT, &mut y).unwrap();
+        // The timed step: from y₀ again, everything kept.
+        let mut y = y0.to_vec();
+        let kept = s.step(sys, 0.0, DT, &mut y).unwrap();
+        eprintln!(
+            "{id}/{name}/{n}: set-up step {first:?}; timed step: {} solves, {} CG iterations, {} factorizations",
+            kept.linear_solves, kept.cg_iters, kept.factorizations
+        );
+        s
+    })
+}
+
 fn bench_heat(c: &mut Criterion) {
     let mut g = c.benchmark_group("implicit_heat2d");
     g.sample_size(10);
@@ -236,18 +263,11 @@ fn bench_heat(c: &mut Criterion) {
         let y0 = sys.y0();
         for id in ["backward_euler", "trapezoidal"] {
             for (name, linear) in choices(n) {
-                let mut s = Dirk::by_id(id, n, config(linear)).unwrap();
-                // Warm-up step: J, factorization / preconditioner, outside timing.
-                let mut y = y0.clone();
-                let first = s.step(&sys, 0.0, DT, &mut y).unwrap();
-                // The timed step: from y₀ again, with everything kept.
-                let mut y = y0.clone();
-                let kept = s.step(&sys, 0.0, DT, &mut y).unwrap();
-                eprintln!(
-                    "{id}/{name}/{n}: set-up step {first:?}; timed step: {} solves, {} CG iterations, {} factorizations",
-                    kept.linear_solves, kept.cg_iters, kept.factorizations
-                );
+                // Built and warmed up on first use, so a criterion filter
+                // skips the set-up (the dense 10⁴ factorization) too.
+                let mut stepper: Option<Dirk> = None;
                 g.bench_function(BenchmarkId::new(format!("{id}/{name}"), n), |b| {
+                    let s = ready(&mut stepper, id, name, linear, &sys, &y0);
                     b.iter_batched_ref(
                         || y0.clone(),
                         |y| black_box(s.step(&sys, 0.0, DT, black_box(y)).unwrap()),
@@ -256,11 +276,12 @@ fn bench_heat(c: &mut Criterion) {
                 });
                 if name == "sparse_lu" && id == "backward_euler" {
                     g.bench_function(BenchmarkId::new(format!("{id}/{name}/refactor"), n), |b| {
+                        let s = ready(&mut stepper, id, name, linear, &sys, &y0);
                         b.iter_batched_ref(
                             || y0.clone(),
                             |y| {
                                 // Forget J and W: numeric refactorization + solve.
-                                Stepper::<Heat2d>::reset(&mut s);
+                                Stepper::<Heat2d>::reset(s);
                                 black_box(s.step(&sys, 0.0, DT, black_box(y)).unwrap())
                             },
                             BatchSize::LargeInput,

@@ -189,20 +189,27 @@ impl Cg {
                 });
             }
             let alpha = rz / curvature;
-            for (xi, pi) in x.iter_mut().zip(&self.p) {
+            // One fused sweep: update x and r, precondition, and accumulate
+            // rᵀz and ‖r‖² (the loop is memory bound; fewer passes is faster).
+            let (mut rz_next, mut rr) = (0.0, 0.0);
+            let sweep = x
+                .iter_mut()
+                .zip(&self.p)
+                .zip(self.r.iter_mut().zip(&self.ap))
+                .zip(self.z.iter_mut().zip(&self.inv_diag));
+            for (((xi, pi), (ri, api)), (zi, di)) in sweep {
                 *xi += alpha * pi;
-            }
-            for (ri, api) in self.r.iter_mut().zip(&self.ap) {
                 *ri -= alpha * api;
+                *zi = *ri * di;
+                rz_next += *ri * *zi;
+                rr += *ri * *ri;
             }
-            precondition(&self.inv_diag, &self.r, &mut self.z);
-            let rz_next = dot(&self.r, &self.z);
             let beta = rz_next / rz;
             rz = rz_next;
             for (pi, zi) in self.p.iter_mut().zip(&self.z) {
                 *pi = zi + beta * *pi;
             }
-            r_norm = norm2(&self.r);
+            r_norm = rr.sqrt();
             k += 1;
         }
     }

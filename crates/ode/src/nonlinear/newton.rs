@@ -138,12 +138,16 @@ impl<S: OdeSystem + ?Sized> LinearOperator for IterationMatrix<'_, S> {
 ///
 /// Each iteration solves W δ = ψ + c f(τ, z) − z with W = I − cJ and sets
 /// z ← z + δ. Convergence is judged on the scaled increment ‖δ‖_w ≤ 1 (see
-/// [`NewtonParams::rtol`]); increments that grow (θ = ‖δₖ‖/‖δₖ₋₁‖ ≥ 1) under
-/// a Jacobian evaluated in this step are [`OdeError::NewtonDiverged`], the
-/// iteration cap is [`OdeError::NewtonNotConverged`], both with the
-/// iteration count and the RMS norm of the last residual. With
-/// [`NewtonMode::Modified`] a stale J (from an earlier step) that stalls or
-/// diverges is first re-evaluated, and the stage restarted from its predictor.
+/// [`NewtonParams::rtol`]). With [`NewtonMode::Modified`], J and the
+/// factorization of W are kept across iterations and steps; J is
+/// re-evaluated at the current iterate when the contraction rate
+/// θ = ‖δₖ‖/‖δₖ₋₁‖ exceeds [`NewtonParams::refresh_rate`] or predicts missing
+/// the cap, and a kept-J step whose increment grows (θ ≥ 1) is undone and
+/// redone with J at its starting point. Divergence — a true Newton step (J
+/// at its starting iterate) larger than the previous true Newton step, or a
+/// non-finite iterate — is [`OdeError::NewtonDiverged`]; the iteration cap is
+/// [`OdeError::NewtonNotConverged`]; both carry the iteration count and the
+/// RMS norm of the last residual ψ + c f(τ, z) − z.
 ///
 /// Systems with [`is_linear`](OdeSystem::is_linear) take the fast path: J is
 /// evaluated once, W factored once per distinct c, and each stage costs one
