@@ -173,9 +173,10 @@ impl LinearSolver for SparseLu {
         );
         // A tiny pivot passes the factorization but poisons the solution.
         if let Some(k) = b.iter().position(|v| !v.is_finite()) {
-            return Err(LinearError::Singular {
-                pivot: k,
-                magnitude: 0.0,
+            return Err(LinearError::Sparse {
+                reason: format!(
+                    "solution component {k} is not finite: the matrix is numerically singular"
+                ),
             });
         }
         Ok(SolveInfo::default())
