@@ -385,3 +385,27 @@ fn bad_configuration_is_an_error_not_a_panic() {
         Err(ode::OdeError::UnknownMethod { .. })
     ));
 }
+
+#[test]
+fn step_statistics_match_the_counted_system() {
+    use implicit_common::{CosSquare, VanDerPol};
+    use ode::Counted;
+    for id in ode::implicit::IDS {
+        // Analytic Jacobian: every f and J evaluation is the system's.
+        let sys = Counted::new(VanDerPol { mu: 100.0 });
+        let mut s = Catalog::standard().build(id, 2).unwrap();
+        let mut y = [2.0, 0.0];
+        let tot = integrate_fixed(s.as_mut(), &sys, 0.0, 0.5, 0.01, &mut y, |_, _| {}).unwrap();
+        assert_eq!(tot.stats.rhs_evals, sys.rhs_evals(), "{id}");
+        assert_eq!(tot.stats.jac_evals, sys.jac_evals(), "{id}");
+        // Finite differences: the system sees n extra f per Jacobian and no
+        // analytic J evaluation, and the stats count both.
+        let sys = Counted::new(CosSquare);
+        let mut s = Catalog::standard().build(id, 1).unwrap();
+        let mut y = [0.5];
+        let tot = integrate_fixed(s.as_mut(), &sys, 0.0, 0.5, 0.01, &mut y, |_, _| {}).unwrap();
+        assert_eq!(tot.stats.rhs_evals, sys.rhs_evals(), "{id}");
+        assert_eq!(sys.jac_evals(), 0);
+        assert!(tot.stats.jac_evals >= 1);
+    }
+}
