@@ -245,9 +245,9 @@ pub fn check_dim(what: &'static str, expected: usize, found: usize) -> Result<()
 /// Called once per step on the new state, so a blow-up surfaces as an error at
 /// the step where it happened instead of as NaNs further down.
 pub fn check_finite(t: f64, y: &[f64]) -> Result<(), OdeError> {
-    // Summing is branch-free and vectorises; only on failure do we search.
-    let s: f64 = y.iter().map(|v| v * 0.0).sum();
-    if s == 0.0 {
+    // v·0 is 0 for finite v and NaN otherwise; the lane-wise sum vectorises,
+    // and only on failure do we search for the culprit.
+    if crate::explicit::kernels::all_finite(y) {
         return Ok(());
     }
     let index = y.iter().position(|v| !v.is_finite()).unwrap_or(0);

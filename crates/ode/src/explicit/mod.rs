@@ -7,7 +7,7 @@
 //! because that is the form the lecture teaches and whose agreement with the
 //! tableau form is a test.
 
-mod kernels;
+pub(crate) mod kernels;
 mod rk;
 mod ssp;
 
