@@ -17,6 +17,31 @@ pub enum Family {
     Explicit,
     /// Implicit one-step method for y' = f(t, y).
     Implicit,
+    /// Method with an embedded error estimate and dense output: it runs
+    /// fixed-step through [`Catalog::build`] and adaptively through
+    /// [`Catalog::build_adaptive`].
+    Adaptive,
+}
+
+/// Builds an adaptive stepper for a given dimension.
+pub type AdaptiveBuilder =
+    Arc<dyn Fn(usize) -> Result<crate::adaptive::DynAdaptive, OdeError> + Send + Sync>;
+
+/// One adaptive catalog entry.
+#[derive(Clone)]
+pub struct AdaptiveEntry {
+    /// Stable id (the same id as its fixed-step entry).
+    pub id: String,
+    /// Constructor for a system of the given dimension.
+    pub build: AdaptiveBuilder,
+}
+
+impl std::fmt::Debug for AdaptiveEntry {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("AdaptiveEntry")
+            .field("id", &self.id)
+            .finish()
+    }
 }
 
 /// Builds a first-order stepper for a given dimension.
@@ -53,6 +78,7 @@ impl std::fmt::Debug for Entry {
 #[derive(Debug, Clone, Default)]
 pub struct Catalog {
     entries: Vec<Entry>,
+    adaptive: Vec<AdaptiveEntry>,
 }
 
 impl Catalog {
@@ -77,7 +103,52 @@ impl Catalog {
             Ok(Box::new(ExplicitRk::rk4(n)))
         });
         crate::implicit::register(&mut c);
+        crate::adaptive::register(&mut c);
         c
+    }
+
+    /// Register an adaptive method under `id` (replacing one of the same id).
+    pub fn register_adaptive(
+        &mut self,
+        id: &str,
+        build: impl Fn(usize) -> Result<crate::adaptive::DynAdaptive, OdeError> + Send + Sync + 'static,
+    ) {
+        self.adaptive.retain(|e| e.id != id);
+        self.adaptive.push(AdaptiveEntry {
+            id: id.to_string(),
+            build: Arc::new(build),
+        });
+    }
+
+    /// All adaptive entries in registration order.
+    pub fn adaptive_entries(&self) -> &[AdaptiveEntry] {
+        &self.adaptive
+    }
+
+    /// `true` if `id` can run with error control.
+    pub fn is_adaptive(&self, id: &str) -> bool {
+        self.adaptive.iter().any(|e| e.id == id)
+    }
+
+    /// Build the adaptive method `id` for dimension `n`;
+    /// [`OdeError::UnknownMethod`] if no adaptive method has this id.
+    ///
+    /// ```
+    /// let cat = ode::Catalog::standard();
+    /// assert!(cat.build_adaptive("dopri5", 3).is_ok());
+    /// assert!(cat.build_adaptive("rk4", 3).is_err());
+    /// ```
+    pub fn build_adaptive(
+        &self,
+        id: &str,
+        n: usize,
+    ) -> Result<crate::adaptive::DynAdaptive, OdeError> {
+        let e = self
+            .adaptive
+            .iter()
+            .find(|e| e.id == id)
+            .ok_or_else(|| OdeError::UnknownMethod { id: id.to_string() })?;
+        (e.build)(n)
     }
 
     /// Register a first-order method under `id` (replacing one of the same id).

@@ -32,15 +32,18 @@ pub mod mechanical;
 pub mod nonlinear;
 pub mod order_conditions;
 pub mod problems;
+pub mod solve;
 pub mod stepper;
 pub mod system;
 pub mod tableau;
 
+pub use adaptive::{AdaptiveStepper, Direction, Event, Tolerances};
 pub use catalog::{Catalog, Family};
 pub use driver::{Totals, integrate_fixed};
 pub use error::{LinearError, OdeError};
 pub use explicit::{ExplicitRk, SspRk2, SspRk3};
 pub use num_complex::Complex64;
+pub use solve::{Output, Scheme, Solution, SolveOptions, SolveStats, Status, solve};
 pub use stepper::{DynStepper, Method, StabilityProperties, StepStats, Stepper};
 pub use system::{Counted, OdeSystem};
 pub use tableau::Tableau;

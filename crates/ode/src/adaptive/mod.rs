@@ -1,1 +1,135 @@
-//! Adaptive time stepping: embedded pairs, error control, dense output, events.
+//! Adaptive time stepping: embedded pairs, error control, dense output, events
+//! (lecture slide "Time discretization": "Δt can be either fixed or
+//! adaptively varied for better accuracy and stability").
+//!
+//! An adaptive method takes a trial step of size Δt together with an
+//! embedded lower-order solution; their difference estimates the local error,
+//! which the weighted RMS norm of [`Tolerances`] measures. The
+//! [`PiController`] accepts the step if the norm is ≤ 1 and proposes the next
+//! Δt. Each accepted step also yields a continuous extension (dense output),
+//! so output at any time and event location cost no extra steps.
+//!
+//! Methods: [`EmbeddedRk`] runs `bs3`, `dopri5` and `dop853`; [`TrBdf2`] is
+//! the L-stable adaptive stiff method `trbdf2`. The one entry point that
+//! drives them (and the fixed-step methods) is [`crate::solve`].
+
+// Index loops over components and stages mirror the formulas.
+#![allow(clippy::needless_range_loop)]
+
+mod controller;
+pub(crate) mod driver;
+mod erk;
+mod events;
+mod hermite;
+mod newton;
+mod tableaus;
+mod tolerance;
+mod trbdf2;
+
+pub use controller::{ControllerConfig, PiController, initial_step};
+pub use erk::EmbeddedRk;
+pub use events::{Direction, Event, EventRecord};
+pub use hermite::hermite_cubic;
+pub use newton::{DenseLu, NewtonConfig};
+pub use tableaus::{
+    BS3_DENSE, DOP853_A, DOP853_BHAT3, DOP853_C, DOP853_D, DOP853_E5, DOPRI5_DENSE, bs3, dop853,
+    dopri5,
+};
+pub use tolerance::{Tol, Tolerances};
+pub use trbdf2::TrBdf2;
+
+pub(crate) use events::EventScanner;
+
+use crate::catalog::{Catalog, Family};
+use crate::stepper::{Method, StepStats};
+use crate::{OdeError, OdeSystem};
+
+/// The outcome of one trial step.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Attempt {
+    /// Weighted RMS norm of the error estimate; ≤ 1 means acceptable, ∞
+    /// means the step could not be computed (an implicit solve failed).
+    pub err: f64,
+    /// Work done by the attempt.
+    pub stats: StepStats,
+}
+
+/// A one-step method with an embedded error estimate and a continuous
+/// extension, driven by an adaptive controller.
+///
+/// Protocol: [`attempt`](Self::attempt) a step from (t, y) to `y_new`; if
+/// the controller accepts it, call [`accept`](Self::accept); then
+/// [`dense`](Self::dense) interpolates on that accepted step until the next
+/// attempt. Like [`crate::Stepper`], the workspace is allocated in the
+/// constructor and no call allocates.
+pub trait AdaptiveStepper<S: OdeSystem + ?Sized>: Method {
+    /// The exponent k with ‖error estimate‖ ∝ Δtᵏ, which sets the
+    /// controller's exponent 1/k.
+    fn error_order(&self) -> u32;
+
+    /// Order of the continuous extension (the interpolation error between
+    /// steps is O(Δtᵖ⁺¹) locally).
+    fn dense_order(&self) -> u32;
+
+    /// Dimension the workspace was built for.
+    fn dim(&self) -> usize;
+
+    /// Hand in f(t, y) if the driver already evaluated it, so the first
+    /// stage is not recomputed (FSAL methods only; default: ignored).
+    fn seed_derivative(&mut self, t: f64, y: &[f64], f: &[f64]) {
+        let _ = (t, y, f);
+    }
+
+    /// Trial step from (t, y) of size `dt`; writes the candidate into `y_new`.
+    fn attempt(
+        &mut self,
+        sys: &S,
+        t: f64,
+        dt: f64,
+        y: &[f64],
+        y_new: &mut [f64],
+        tol: &Tolerances,
+    ) -> Result<Attempt, OdeError>;
+
+    /// The last attempt was accepted: keep what the next step and the dense
+    /// output need.
+    fn accept(&mut self);
+
+    /// Make the dense output of the accepted step available; methods whose
+    /// extension needs extra stages (DOP853) evaluate them here, once per
+    /// step, and report the work.
+    fn prepare_dense(&mut self, sys: &S) -> StepStats {
+        let _ = sys;
+        StepStats::default()
+    }
+
+    /// y(t + θΔt) on the last accepted step, θ ∈ [0, 1], into `out`
+    /// (after [`prepare_dense`](Self::prepare_dense)).
+    fn dense(&self, theta: f64, out: &mut [f64]);
+
+    /// Forget carried state (FSAL derivative, kept Jacobian) before a new solve.
+    fn reset(&mut self);
+}
+
+/// A boxed adaptive stepper over any system, as the catalog returns it.
+pub type DynAdaptive = Box<dyn AdaptiveStepper<dyn OdeSystem>>;
+
+/// Add the adaptive methods to the catalog: each id appears once among the
+/// fixed-step entries (family [`Family::Adaptive`], run with its main
+/// weights) and once among the adaptive builders.
+pub(crate) fn register(c: &mut Catalog) {
+    c.register("bs3", Family::Adaptive, |n| {
+        Ok(Box::new(EmbeddedRk::bs3(n)))
+    });
+    c.register("dopri5", Family::Adaptive, |n| {
+        Ok(Box::new(EmbeddedRk::dopri5(n)))
+    });
+    c.register("dop853", Family::Adaptive, |n| {
+        Ok(Box::new(EmbeddedRk::dop853(n)))
+    });
+    c.register("trbdf2", Family::Adaptive, |n| Ok(Box::new(TrBdf2::new(n))));
+    c.register_adaptive("bs3", |n| Ok(Box::new(EmbeddedRk::bs3(n))));
+    c.register_adaptive("dopri5", |n| Ok(Box::new(EmbeddedRk::dopri5(n))));
+    c.register_adaptive("dop853", |n| Ok(Box::new(EmbeddedRk::dop853(n))));
+    c.register_adaptive("trbdf2", |n| Ok(Box::new(TrBdf2::new(n))));
+}

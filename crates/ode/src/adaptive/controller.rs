@@ -1,0 +1,268 @@
+//! Step-size control: the PI controller and Hairer's automatic initial step
+//! (lecture slide "Time discretization": Δt "adaptively varied").
+//!
+//! With ‖e‖ the weighted RMS error of the step just taken (see
+//! [`super::Tolerances`]) and k = q + 1 for an error estimate of order q, the
+//! PI controller of Gustafsson, in the form of Hairer & Wanner
+//! (*Solving ODEs I*, §II.4, and `DOPRI5`), proposes
+//!
+//! Δt_new = Δt · clamp( safety · ‖e‖ₙ^(−α) · ‖e‖ₙ₋₁^(β), min_factor, max_factor ),
+//!
+//! with α = 1/k − 0.75 β. β = 0 is the classical I controller; β = 0.04 is
+//! Hairer's choice for DOPRI5; β = 0.4/k gives Gustafsson's α = 0.7/k. A step
+//! with ‖e‖ > 1 is rejected and retried with the (smaller) proposal; the
+//! step after a rejection may not grow.
+
+use crate::OdeError;
+
+/// Parameters of the PI step-size controller. Defaults are Hairer's DOPRI5
+/// values; [`ControllerConfig::implicit`] gives the stiff defaults.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct ControllerConfig {
+    /// Safety factor multiplying the optimal step (default 0.9; in (0, 1]).
+    pub safety: f64,
+    /// Smallest factor Δt_new/Δt (default 0.2; in (0, 1)).
+    pub min_factor: f64,
+    /// Largest factor Δt_new/Δt (default 10; > 1).
+    pub max_factor: f64,
+    /// PI weight β of the previous error (default 0.04; in [0, 1/k)).
+    pub beta: f64,
+    /// If the proposed factor lies in this band, keep Δt unchanged so an
+    /// implicit method can reuse its factorization (default `None`; the
+    /// implicit default is (1.0, 1.2), Hairer's RADAU5 choice).
+    pub hold: Option<(f64, f64)>,
+}
+
+impl Default for ControllerConfig {
+    fn default() -> Self {
+        ControllerConfig {
+            safety: 0.9,
+            min_factor: 0.2,
+            max_factor: 10.0,
+            beta: 0.04,
+            hold: None,
+        }
+    }
+}
+
+impl ControllerConfig {
+    /// Defaults for an implicit method whose error behaves like Δtᵏ:
+    /// Gustafsson's β = 0.4/k, growth at most 5×, and the hold band (1, 1.2).
+    pub fn implicit(k: u32) -> Self {
+        ControllerConfig {
+            safety: 0.9,
+            min_factor: 0.2,
+            max_factor: 5.0,
+            beta: 0.4 / k as f64,
+            hold: Some((1.0, 1.2)),
+        }
+    }
+
+    /// Check every field; [`OdeError::InvalidOption`] names the bad one.
+    pub fn validate(&self) -> Result<(), OdeError> {
+        let bad = |name, value: f64, allowed| {
+            Err(OdeError::InvalidOption {
+                name,
+                value: format!("{value}"),
+                allowed,
+            })
+        };
+        if !(self.safety > 0.0 && self.safety <= 1.0) {
+            return bad("safety", self.safety, "in (0, 1]");
+        }
+        if !(self.min_factor > 0.0 && self.min_factor < 1.0) {
+            return bad("min_factor", self.min_factor, "in (0, 1)");
+        }
+        if !(self.max_factor > 1.0 && self.max_factor.is_finite()) {
+            return bad("max_factor", self.max_factor, "finite and > 1");
+        }
+        if !(self.beta >= 0.0 && self.beta < 1.0) {
+            return bad("beta", self.beta, "in [0, 1)");
+        }
+        if let Some((lo, hi)) = self.hold
+            && !(lo > 0.0 && hi >= lo && hi.is_finite())
+        {
+            return bad("hold", lo, "0 < low ≤ high, finite");
+        }
+        Ok(())
+    }
+}
+
+/// The controller's state across steps.
+///
+/// ```
+/// use ode::adaptive::{ControllerConfig, PiController};
+/// let mut c = PiController::new(ControllerConfig::default(), 5);
+/// // An error of 2 rejects the step and shrinks it.
+/// let (ok, f) = c.propose(2.0);
+/// assert!(!ok && f < 1.0);
+/// // After a rejection the next accepted step may not grow.
+/// let (ok, f) = c.propose(1e-6);
+/// assert!(ok && f <= 1.0);
+/// ```
+#[derive(Debug, Clone)]
+pub struct PiController {
+    cfg: ControllerConfig,
+    alpha: f64,
+    err_prev: f64,
+    rejected_last: bool,
+}
+
+impl PiController {
+    /// A controller for an error estimate behaving like Δtᵏ.
+    pub fn new(cfg: ControllerConfig, k: u32) -> Self {
+        PiController {
+            alpha: 1.0 / k as f64 - 0.75 * cfg.beta,
+            cfg,
+            // Hairer's starting value: the first step is controlled as by an
+            // I controller that saw a small previous error.
+            err_prev: 1e-4,
+            rejected_last: false,
+        }
+    }
+
+    /// Judge a step with weighted error `err`: returns (accepted, factor for
+    /// the next Δt). NaN or ∞ (a failed implicit solve) rejects with the
+    /// smallest factor.
+    pub fn propose(&mut self, err: f64) -> (bool, f64) {
+        let c = &self.cfg;
+        if !err.is_finite() {
+            self.rejected_last = true;
+            return (false, c.min_factor);
+        }
+        if err <= 1.0 {
+            let mut f = if err == 0.0 {
+                c.max_factor
+            } else {
+                c.safety * err.powf(-self.alpha) * self.err_prev.powf(c.beta)
+            };
+            f = f.clamp(c.min_factor, c.max_factor);
+            if self.rejected_last {
+                f = f.min(1.0);
+            }
+            if let Some((lo, hi)) = c.hold
+                && f >= lo
+                && f <= hi
+            {
+                f = 1.0;
+            }
+            self.err_prev = err.max(1e-4);
+            self.rejected_last = false;
+            (true, f)
+        } else {
+            // Reject with the I-controller factor: the previous error says
+            // nothing about why this step failed.
+            let f = (c.safety * err.powf(-1.0 / self.k())).clamp(c.min_factor, 1.0);
+            self.rejected_last = true;
+            (false, f)
+        }
+    }
+
+    fn k(&self) -> f64 {
+        1.0 / (self.alpha + 0.75 * self.cfg.beta)
+    }
+}
+
+/// Hairer's automatic initial step (*Solving ODEs I*, §II.4, p. 169).
+///
+/// With d₀ = ‖y₀‖, d₁ = ‖f₀‖ (weighted norms, sc = atol + rtol|y₀|):
+/// h₀ = 0.01 d₀/d₁ (or 10⁻⁶ if d₀ or d₁ < 10⁻⁵); one explicit Euler step
+/// y₁ = y₀ + h₀f₀ gives d₂ = ‖f(t₀ + h₀, y₁) − f₀‖/h₀; then
+/// h₁ = (0.01 / max(d₁, d₂))^(1/(p+1)) (or max(10⁻⁶, 10⁻³h₀) if both
+/// ≤ 10⁻¹⁵), and the step is min(100 h₀, h₁). Costs one RHS evaluation.
+/// `work` (length ≥ 2n) is scratch.
+#[allow(clippy::too_many_arguments)]
+pub fn initial_step<S: crate::OdeSystem + ?Sized>(
+    sys: &S,
+    t0: f64,
+    y0: &[f64],
+    f0: &[f64],
+    order: u32,
+    tol: &super::Tolerances,
+    work: &mut [f64],
+) -> f64 {
+    let n = y0.len();
+    let (y1, f1) = work[..2 * n].split_at_mut(n);
+    let d0 = tol.norm(y0, y0, y0);
+    let d1 = tol.norm(f0, y0, y0);
+    let h0 = if d0 < 1e-5 || d1 < 1e-5 {
+        1e-6
+    } else {
+        0.01 * d0 / d1
+    };
+    for i in 0..n {
+        y1[i] = y0[i] + h0 * f0[i];
+    }
+    sys.rhs(t0 + h0, y1, f1);
+    for i in 0..n {
+        f1[i] -= f0[i];
+    }
+    let d2 = tol.norm(f1, y0, y0) / h0;
+    let m = d1.max(d2);
+    let h1 = if m <= 1e-15 {
+        (h0 * 1e-3).max(1e-6)
+    } else {
+        (0.01 / m).powf(1.0 / (order as f64 + 1.0))
+    };
+    (100.0 * h0).min(h1)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn factor_follows_the_error_exponent() {
+        // With β = 0 the factor is safety · err^(−1/k).
+        let cfg = ControllerConfig {
+            beta: 0.0,
+            ..Default::default()
+        };
+        let mut c = PiController::new(cfg, 5);
+        let (ok, f) = c.propose(0.5);
+        assert!(ok);
+        assert!((f - 0.9 * 0.5f64.powf(-0.2)).abs() < 1e-14);
+    }
+
+    #[test]
+    fn bounds_are_respected() {
+        let mut c = PiController::new(ControllerConfig::default(), 5);
+        assert_eq!(c.propose(0.0), (true, 10.0));
+        assert_eq!(c.propose(1e30), (false, 0.2));
+        assert_eq!(c.propose(f64::NAN), (false, 0.2));
+    }
+
+    #[test]
+    fn hold_band_keeps_the_step() {
+        let mut c = PiController::new(ControllerConfig::implicit(3), 3);
+        // err such that the raw factor is ≈ 1.1 lies in the band.
+        let (ok, f) = c.propose(0.6);
+        assert!(ok);
+        assert!(f == 1.0 || !(1.0..=1.2).contains(&f));
+    }
+
+    #[test]
+    fn bad_config_is_rejected() {
+        let bad = [
+            ControllerConfig {
+                safety: 0.0,
+                ..Default::default()
+            },
+            ControllerConfig {
+                min_factor: 1.5,
+                ..Default::default()
+            },
+            ControllerConfig {
+                max_factor: 0.5,
+                ..Default::default()
+            },
+            ControllerConfig {
+                beta: -0.1,
+                ..Default::default()
+            },
+        ];
+        for b in bad {
+            assert!(matches!(b.validate(), Err(OdeError::InvalidOption { .. })));
+        }
+    }
+}

@@ -1,0 +1,167 @@
+//! Error control: tolerances and the weighted RMS error norm
+//! (lecture slide "Time discretization": "Δt can be either fixed or
+//! adaptively varied for better accuracy and stability").
+//!
+//! A step's local error estimate e is judged against the per-component scale
+//! scᵢ = atolᵢ + rtolᵢ · max(|yₙ,ᵢ|, |yₙ₊₁,ᵢ|), through the weighted RMS norm
+//!
+//! ‖e‖ = sqrt( (1/n) Σᵢ (eᵢ / scᵢ)² ),
+//!
+//! and the step is accepted iff ‖e‖ ≤ 1 (Hairer, Nørsett & Wanner,
+//! *Solving ODEs I*, §II.4, eq. (4.11)).
+
+use crate::OdeError;
+use crate::error::check_dim;
+
+/// A tolerance: one value for every component, or one per component.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub enum Tol {
+    /// The same value for every component.
+    Scalar(f64),
+    /// One value per component (length = system dimension).
+    PerComponent(Vec<f64>),
+}
+
+impl From<f64> for Tol {
+    fn from(v: f64) -> Self {
+        Tol::Scalar(v)
+    }
+}
+
+impl From<Vec<f64>> for Tol {
+    fn from(v: Vec<f64>) -> Self {
+        Tol::PerComponent(v)
+    }
+}
+
+impl From<&[f64]> for Tol {
+    fn from(v: &[f64]) -> Self {
+        Tol::PerComponent(v.to_vec())
+    }
+}
+
+impl Tol {
+    fn values(&self) -> &[f64] {
+        match self {
+            Tol::Scalar(v) => std::slice::from_ref(v),
+            Tol::PerComponent(v) => v,
+        }
+    }
+}
+
+/// Validated relative and absolute tolerances for a system of dimension n,
+/// expanded to one value per component so the norm loop has no branches.
+///
+/// ```
+/// use ode::adaptive::Tolerances;
+/// let tol = Tolerances::new(1e-6, 1e-9, 2).unwrap();
+/// // e = (1e-6, 0) on y = (1, 0): sc = (1e-9 + 1e-6, 1e-9), ‖e‖ ≈ 0.999/√2.
+/// let n = tol.norm(&[1e-6, 0.0], &[1.0, 0.0], &[1.0, 0.0]);
+/// assert!((n - (1e-6 / (1e-6 + 1e-9)) / 2f64.sqrt()).abs() < 1e-12);
+/// assert!(Tolerances::new(0.0, 1e-9, 2).is_err());
+/// ```
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct Tolerances {
+    rtol: Vec<f64>,
+    atol: Vec<f64>,
+}
+
+impl Tolerances {
+    /// Check and expand: every rtol must be finite and > 0, every atol finite
+    /// and ≥ 0 ([`OdeError::InvalidOption`]); per-component vectors must have
+    /// length `n` ([`OdeError::DimensionMismatch`]).
+    pub fn new(rtol: impl Into<Tol>, atol: impl Into<Tol>, n: usize) -> Result<Self, OdeError> {
+        let (rtol, atol) = (rtol.into(), atol.into());
+        if let Tol::PerComponent(v) = &rtol {
+            check_dim("rtol", n, v.len())?;
+        }
+        if let Tol::PerComponent(v) = &atol {
+            check_dim("atol", n, v.len())?;
+        }
+        if let Some(v) = rtol.values().iter().find(|v| !(v.is_finite() && **v > 0.0)) {
+            return Err(OdeError::InvalidOption {
+                name: "rtol",
+                value: format!("{v}"),
+                allowed: "finite and > 0",
+            });
+        }
+        if let Some(v) = atol
+            .values()
+            .iter()
+            .find(|v| !(v.is_finite() && **v >= 0.0))
+        {
+            return Err(OdeError::InvalidOption {
+                name: "atol",
+                value: format!("{v}"),
+                allowed: "finite and ≥ 0",
+            });
+        }
+        let expand = |t: &Tol| match t {
+            Tol::Scalar(v) => vec![*v; n],
+            Tol::PerComponent(v) => v.clone(),
+        };
+        Ok(Tolerances {
+            rtol: expand(&rtol),
+            atol: expand(&atol),
+        })
+    }
+
+    /// System dimension the tolerances were expanded for.
+    pub fn dim(&self) -> usize {
+        self.rtol.len()
+    }
+
+    /// The relative tolerance of component `i`.
+    pub fn rtol(&self, i: usize) -> f64 {
+        self.rtol[i]
+    }
+
+    /// The absolute tolerance of component `i`.
+    pub fn atol(&self, i: usize) -> f64 {
+        self.atol[i]
+    }
+
+    /// scᵢ = atolᵢ + rtolᵢ · max(|y0ᵢ|, |y1ᵢ|).
+    #[inline]
+    pub fn scale(&self, i: usize, y0: f64, y1: f64) -> f64 {
+        self.atol[i] + self.rtol[i] * y0.abs().max(y1.abs())
+    }
+
+    /// Weighted RMS norm of `e` with scales from `y0` and `y1` (see the
+    /// module docs). A zero scale (atol = 0 and y = 0) makes a nonzero error
+    /// infinite, which rejects the step: the user asked for exactness there.
+    pub fn norm(&self, e: &[f64], y0: &[f64], y1: &[f64]) -> f64 {
+        let n = e.len();
+        let mut acc = 0.0;
+        for i in 0..n {
+            let r = e[i] / self.scale(i, y0[i], y1[i]);
+            acc += r * r;
+        }
+        if n == 0 { 0.0 } else { (acc / n as f64).sqrt() }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn per_component_lengths_are_checked() {
+        assert!(matches!(
+            Tolerances::new(vec![1e-3; 3], 1e-6, 2),
+            Err(OdeError::DimensionMismatch { what: "rtol", .. })
+        ));
+        assert!(matches!(
+            Tolerances::new(1e-3, vec![1e-6], 2),
+            Err(OdeError::DimensionMismatch { what: "atol", .. })
+        ));
+    }
+
+    #[test]
+    fn norm_is_rms_of_scaled_errors() {
+        let tol = Tolerances::new(vec![0.0 + 1e-3, 1e-3], vec![0.0, 1.0], 2).unwrap();
+        // sc = (1e-3·2, 1 + 1e-3·0): errors (2e-3, 1) give ratios (1, 1).
+        let n = tol.norm(&[2e-3, 1.0], &[2.0, 0.0], &[1.0, 0.0]);
+        assert!((n - 1.0).abs() < 1e-14);
+    }
+}

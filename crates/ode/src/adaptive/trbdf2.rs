@@ -1,0 +1,471 @@
+//! TR-BDF2: the adaptive L-stable stiff method (lecture slides "Trapezoidal
+//! Rule" and "Backward Euler").
+
+use num_complex::Complex64;
+
+use super::newton::{DenseLu, NewtonConfig};
+use super::{AdaptiveStepper, Attempt, Tolerances, hermite_cubic};
+use crate::error::{check_dim, check_dt};
+use crate::stepper::{Method, StabilityProperties, StepStats, Stepper};
+use crate::{OdeError, OdeSystem, Tableau};
+
+const SQRT2: f64 = std::f64::consts::SQRT_2;
+/// γ = 2 − √2: the trapezoidal stage ends at tₙ + γΔt.
+const GAMMA: f64 = 2.0 - SQRT2;
+/// d = γ/2, the diagonal of the ESDIRK form.
+const D: f64 = GAMMA / 2.0;
+/// w = √2/4, the BDF2 stage's weight on f₀ and f_γ.
+const W: f64 = SQRT2 / 4.0;
+
+/// TR-BDF2 (Bank et al. 1985; as an embedded ESDIRK pair by Hosea &
+/// Shampine, *Analysis and implementation of TR-BDF2*, Appl. Numer. Math. 20
+/// (1996) 21–37), the method of MATLAB's `ode23tb`.
+///
+/// A trapezoidal step to tₙ + γΔt, then BDF2 through yₙ, y_γ to tₙ₊₁:
+///
+/// z_γ = yₙ + dΔt (fₙ + f(tₙ + γΔt, z_γ)),
+/// yₙ₊₁ = yₙ + Δt (w fₙ + w f_γ + d f(tₙ₊₁, yₙ₊₁)),
+///
+/// γ = 2 − √2, d = γ/2, w = √2/4. Both implicit stages have the same matrix
+/// W = I − dΔt J, so one LU serves every Newton iteration of a step. Order 2,
+/// L-stable (R(∞) = 0), stiffly accurate, FSAL. The embedded 3rd-order
+/// weights b̂ = ((1−w)/3, (3w+1)/3, d/3) give the estimate
+/// e = Δt Σ (bᵢ − b̂ᵢ) fᵢ, filtered as W⁻¹e (Shampine's device, which keeps
+/// the estimate bounded on stiff components instead of collapsing Δt).
+///
+/// Jacobian policy: J is evaluated at the first step and then kept across
+/// steps; it is re-evaluated when Newton fails with an old J (the step is
+/// retried once with the fresh J before Δt is cut) and, for the next step,
+/// when the observed contraction rate exceeds
+/// [`NewtonConfig::refresh_rate`]. W is refactored only when dΔt changes or
+/// J is new. Dense output: cubic Hermite on (yₙ, fₙ, yₙ₊₁, fₙ₊₁).
+///
+/// ```
+/// use ode::adaptive::{AdaptiveStepper, TrBdf2, Tolerances};
+/// use ode::{Method, OdeSystem};
+/// // y' = −1000 (y − cos t): stiff, smooth solution ≈ cos t.
+/// struct Stiff;
+/// impl OdeSystem for Stiff {
+///     fn dim(&self) -> usize { 1 }
+///     fn rhs(&self, t: f64, y: &[f64], d: &mut [f64]) { d[0] = -1000.0 * (y[0] - t.cos()); }
+/// }
+/// let mut m = TrBdf2::new(1);
+/// assert!(m.stability_properties().unwrap().l_stable);
+/// let tol = Tolerances::new(1e-4, 1e-6, 1).unwrap();
+/// let mut y1 = [0.0];
+/// let a = AdaptiveStepper::<Stiff>::attempt(&mut m, &Stiff, 0.0, 0.1, &[1.0], &mut y1, &tol).unwrap();
+/// assert!(a.err.is_finite() && (y1[0] - 0.1f64.cos()).abs() < 1e-3);
+/// ```
+#[derive(Debug, Clone)]
+pub struct TrBdf2 {
+    n: usize,
+    tableau: Tableau,
+    /// Newton settings.
+    pub newton: NewtonConfig,
+    jac: Vec<f64>,
+    jac_valid: bool,
+    jac_fresh: bool,
+    jac_stale: bool,
+    lu: DenseLu,
+    lu_dh: f64,
+    f0: Vec<f64>,
+    f2: Vec<f64>,
+    f3: Vec<f64>,
+    z: Vec<f64>,
+    psi: Vec<f64>,
+    delta: Vec<f64>,
+    fz: Vec<f64>,
+    t0: f64,
+    y0: Vec<f64>,
+    y1: Vec<f64>,
+    h: f64,
+    t1: f64,
+    k0_valid: bool,
+    accepted_pending: bool,
+    eta: f64,
+    fixed_tol: Option<Tolerances>,
+    out: Vec<f64>,
+    last_failure: (usize, f64),
+}
+
+/// Why a stage's Newton iteration stopped without converging.
+struct NewtonFailure {
+    iters: usize,
+    residual: f64,
+}
+
+impl TrBdf2 {
+    /// Workspace for a system of dimension `n`.
+    pub fn new(n: usize) -> Self {
+        let tableau = Tableau::new(
+            "trbdf2",
+            2,
+            vec![vec![0.0, 0.0, 0.0], vec![D, D, 0.0], vec![W, W, D]],
+            vec![W, W, D],
+            vec![0.0, GAMMA, 1.0],
+        )
+        .and_then(|t| t.with_embedded(vec![(1.0 - W) / 3.0, (3.0 * W + 1.0) / 3.0, D / 3.0], 3))
+        .expect("TR-BDF2 coefficients satisfy their order conditions");
+        let v = || vec![0.0; n];
+        TrBdf2 {
+            n,
+            tableau,
+            newton: NewtonConfig::default(),
+            jac: vec![0.0; n * n],
+            jac_valid: false,
+            jac_fresh: false,
+            jac_stale: false,
+            lu: DenseLu::new(n),
+            lu_dh: f64::NAN,
+            f0: v(),
+            f2: v(),
+            f3: v(),
+            z: v(),
+            psi: v(),
+            delta: v(),
+            fz: v(),
+            t0: f64::NAN,
+            y0: v(),
+            y1: v(),
+            h: 0.0,
+            t1: f64::NAN,
+            k0_valid: false,
+            accepted_pending: false,
+            eta: 1.0,
+            fixed_tol: Some(Tolerances::new(1e-10, 1e-12, n).expect("valid defaults")),
+            out: v(),
+            last_failure: (0, f64::NAN),
+        }
+    }
+
+    /// The ESDIRK tableau (A, b, c, b̂).
+    pub fn tableau(&self) -> &Tableau {
+        &self.tableau
+    }
+
+    fn evaluate_jacobian<S: OdeSystem + ?Sized>(&mut self, sys: &S, stats: &mut StepStats) {
+        let n = self.n;
+        stats.jac_evals += 1;
+        if !sys.jacobian(self.t0, &self.y0, &mut self.jac) {
+            // Forward differences around f₀, which the step has anyway.
+            self.z.copy_from_slice(&self.y0);
+            for j in 0..n {
+                let yj = self.y0[j];
+                let dy = f64::EPSILON.sqrt() * yj.abs().max(1e-5);
+                self.z[j] = yj + dy;
+                sys.rhs(self.t0, &self.z, &mut self.fz);
+                stats.rhs_evals += 1;
+                for i in 0..n {
+                    self.jac[i + j * n] = (self.fz[i] - self.f0[i]) / dy;
+                }
+                self.z[j] = yj;
+            }
+        }
+        self.jac_valid = true;
+        self.jac_fresh = true;
+        self.jac_stale = false;
+        self.lu_dh = f64::NAN;
+    }
+
+    fn factor(&mut self, dh: f64, stats: &mut StepStats) -> bool {
+        let n = self.n;
+        let m = self.lu.matrix_mut();
+        for j in 0..n {
+            for i in 0..n {
+                let id = if i == j { 1.0 } else { 0.0 };
+                m[i + j * n] = id - dh * self.jac[i + j * n];
+            }
+        }
+        stats.factorizations += 1;
+        if self.lu.factor().is_ok() {
+            self.lu_dh = dh;
+            true
+        } else {
+            self.lu_dh = f64::NAN;
+            false
+        }
+    }
+
+    /// Simplified Newton for z − dh f(tz, z) = ψ from the guess in `self.z`.
+    fn newton<S: OdeSystem + ?Sized>(
+        &mut self,
+        sys: &S,
+        tz: f64,
+        dh: f64,
+        tol: &Tolerances,
+        stats: &mut StepStats,
+        rate: &mut f64,
+    ) -> Result<(), NewtonFailure> {
+        let n = self.n;
+        let mut prev = f64::NAN;
+        let mut eta = self.eta.max(f64::EPSILON).powf(0.8);
+        for it in 1..=self.newton.max_iters {
+            sys.rhs(tz, &self.z, &mut self.fz);
+            stats.rhs_evals += 1;
+            for i in 0..n {
+                self.delta[i] = self.psi[i] + dh * self.fz[i] - self.z[i];
+            }
+            self.lu.solve_in_place(&mut self.delta);
+            stats.linear_solves += 1;
+            stats.newton_iters += 1;
+            let mut acc = 0.0;
+            for i in 0..n {
+                self.z[i] += self.delta[i];
+                let r = self.delta[i] / tol.scale(i, self.y0[i], self.z[i]);
+                acc += r * r;
+            }
+            let nrm = (acc / n.max(1) as f64).sqrt();
+            if !nrm.is_finite() {
+                return Err(NewtonFailure {
+                    iters: it,
+                    residual: nrm,
+                });
+            }
+            if it > 1 {
+                let theta = nrm / prev;
+                *rate = rate.max(theta);
+                if theta >= 1.0 {
+                    return Err(NewtonFailure {
+                        iters: it,
+                        residual: nrm,
+                    });
+                }
+                eta = theta / (1.0 - theta);
+            }
+            if nrm == 0.0 || eta * nrm <= self.newton.kappa {
+                self.eta = eta;
+                return Ok(());
+            }
+            prev = nrm;
+        }
+        Err(NewtonFailure {
+            iters: self.newton.max_iters,
+            residual: prev,
+        })
+    }
+
+    /// Both stages of a step of size dt from (t0, y0); `Err` if Newton fails
+    /// even with a fresh Jacobian.
+    fn stages<S: OdeSystem + ?Sized>(
+        &mut self,
+        sys: &S,
+        dt: f64,
+        tol: &Tolerances,
+        stats: &mut StepStats,
+    ) -> Result<f64, NewtonFailure> {
+        let n = self.n;
+        let t = self.t0;
+        let dh = D * dt;
+        let mut last = NewtonFailure {
+            iters: 0,
+            residual: f64::NAN,
+        };
+        for _try in 0..2 {
+            if self.jac_stale || !self.jac_valid {
+                self.evaluate_jacobian(sys, stats);
+            }
+            if dh != self.lu_dh && !self.factor(dh, stats) {
+                if self.jac_fresh {
+                    return Err(last);
+                }
+                self.jac_stale = true;
+                continue;
+            }
+            let mut rate: f64 = 0.0;
+            for i in 0..n {
+                self.psi[i] = self.y0[i] + dh * self.f0[i];
+                self.z[i] = self.y0[i] + GAMMA * dt * self.f0[i];
+            }
+            let r = self.newton(sys, t + GAMMA * dt, dh, tol, stats, &mut rate);
+            if let Err(e) = r {
+                last = e;
+                if self.jac_fresh {
+                    return Err(last);
+                }
+                self.jac_stale = true;
+                continue;
+            }
+            for i in 0..n {
+                self.f2[i] = (self.z[i] - self.psi[i]) / dh;
+                self.psi[i] = self.y0[i] + W * dt * (self.f0[i] + self.f2[i]);
+                self.z[i] = self.psi[i] + dh * self.f2[i];
+            }
+            let r = self.newton(sys, t + dt, dh, tol, stats, &mut rate);
+            if let Err(e) = r {
+                last = e;
+                if self.jac_fresh {
+                    return Err(last);
+                }
+                self.jac_stale = true;
+                continue;
+            }
+            for i in 0..n {
+                self.f3[i] = (self.z[i] - self.psi[i]) / dh;
+            }
+            self.y1.copy_from_slice(&self.z);
+            return Ok(rate);
+        }
+        Err(last)
+    }
+}
+
+impl Method for TrBdf2 {
+    fn id(&self) -> &str {
+        "trbdf2"
+    }
+    fn order(&self) -> u32 {
+        2
+    }
+    fn is_implicit(&self) -> bool {
+        true
+    }
+    fn stability(&self, z: Complex64) -> Option<Complex64> {
+        self.tableau.stability(z)
+    }
+    fn stability_properties(&self) -> Option<StabilityProperties> {
+        Some(StabilityProperties {
+            a_stable: true,
+            l_stable: true,
+        })
+    }
+}
+
+impl<S: OdeSystem + ?Sized> AdaptiveStepper<S> for TrBdf2 {
+    fn error_order(&self) -> u32 {
+        3
+    }
+    fn dense_order(&self) -> u32 {
+        2
+    }
+    fn dim(&self) -> usize {
+        self.n
+    }
+
+    fn seed_derivative(&mut self, t: f64, y: &[f64], f: &[f64]) {
+        self.accepted_pending = false;
+        self.t0 = t;
+        self.y0.copy_from_slice(y);
+        self.f0.copy_from_slice(f);
+        self.k0_valid = true;
+        self.jac_fresh = false;
+    }
+
+    fn attempt(
+        &mut self,
+        sys: &S,
+        t: f64,
+        dt: f64,
+        y: &[f64],
+        y_new: &mut [f64],
+        tol: &Tolerances,
+    ) -> Result<Attempt, OdeError> {
+        check_dt(dt)?;
+        check_dim("y", self.n, y.len())?;
+        check_dim("y_new", self.n, y_new.len())?;
+        check_dim("system", self.n, sys.dim())?;
+        check_dim("tolerances", self.n, tol.dim())?;
+        let mut stats = StepStats::default();
+        if self.accepted_pending {
+            self.accepted_pending = false;
+            self.k0_valid = false;
+            if t == self.t1 && y == self.y1.as_slice() {
+                std::mem::swap(&mut self.y0, &mut self.y1);
+                std::mem::swap(&mut self.f0, &mut self.f3);
+                self.t0 = t;
+                self.k0_valid = true;
+                self.jac_fresh = false;
+            }
+        }
+        if !(self.k0_valid && t == self.t0 && y == self.y0.as_slice()) {
+            self.y0.copy_from_slice(y);
+            self.t0 = t;
+            sys.rhs(t, y, &mut self.f0);
+            stats.rhs_evals += 1;
+            self.k0_valid = true;
+            self.jac_fresh = false;
+        }
+        self.h = dt;
+        let rate = match self.stages(sys, dt, tol, &mut stats) {
+            Ok(r) => r,
+            Err(e) => {
+                self.last_failure = (e.iters, e.residual);
+                return Ok(Attempt {
+                    err: f64::INFINITY,
+                    stats,
+                });
+            }
+        };
+        if rate > self.newton.refresh_rate {
+            self.jac_stale = true;
+        }
+        // e = Δt Σ (b − b̂)ᵢ fᵢ, with b − b̂ = ((4w−1)/3, −1/3, 2d/3).
+        let (e0, e2, e3) = ((4.0 * W - 1.0) / 3.0, -1.0 / 3.0, 2.0 * D / 3.0);
+        for i in 0..self.n {
+            self.delta[i] = dt * (e0 * self.f0[i] + e2 * self.f2[i] + e3 * self.f3[i]);
+        }
+        self.lu.solve_in_place(&mut self.delta);
+        stats.linear_solves += 1;
+        let err = tol.norm(&self.delta, &self.y0, &self.y1);
+        y_new.copy_from_slice(&self.y1);
+        Ok(Attempt {
+            err: if err.is_finite() { err } else { f64::INFINITY },
+            stats,
+        })
+    }
+
+    fn accept(&mut self) {
+        self.accepted_pending = true;
+        self.t1 = self.t0 + self.h;
+    }
+
+    fn dense(&self, theta: f64, out: &mut [f64]) {
+        hermite_cubic(theta, self.h, &self.y0, &self.f0, &self.y1, &self.f3, out);
+    }
+
+    fn reset(&mut self) {
+        self.k0_valid = false;
+        self.accepted_pending = false;
+        self.jac_valid = false;
+        self.lu_dh = f64::NAN;
+        self.eta = 1.0;
+    }
+}
+
+impl<S: OdeSystem + ?Sized> Stepper<S> for TrBdf2 {
+    /// One fixed step; Newton converges to rtol 1e-10, atol 1e-12, and a
+    /// failure is [`OdeError::NewtonNotConverged`].
+    fn step(&mut self, sys: &S, t: f64, dt: f64, y: &mut [f64]) -> Result<StepStats, OdeError> {
+        // Take the owned buffers out so `attempt` can borrow self mutably;
+        // moving a Vec does not allocate.
+        let tol = self
+            .fixed_tol
+            .take()
+            .expect("fixed-step tolerances present");
+        let mut y_new = std::mem::take(&mut self.out);
+        let a = AdaptiveStepper::<S>::attempt(self, sys, t, dt, y, &mut y_new, &tol);
+        self.fixed_tol = Some(tol);
+        let a = match a {
+            Ok(a) => a,
+            Err(e) => {
+                self.out = y_new;
+                return Err(e);
+            }
+        };
+        if !a.err.is_finite() {
+            self.out = y_new;
+            return Err(OdeError::NewtonNotConverged {
+                t,
+                iterations: self.last_failure.0,
+                residual: self.last_failure.1,
+            });
+        }
+        AdaptiveStepper::<S>::accept(self);
+        y.copy_from_slice(&y_new);
+        self.out = y_new;
+        Ok(a.stats)
+    }
+
+    fn reset(&mut self) {
+        AdaptiveStepper::<S>::reset(self);
+    }
+}
