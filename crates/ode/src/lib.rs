@@ -39,6 +39,7 @@ pub mod tableau;
 
 pub use adaptive::{AdaptiveStepper, Direction, Event, Tolerances};
 pub use catalog::{Catalog, Family};
+pub use driver::{FixedSpan, integrate_fixed_output};
 pub use driver::{Totals, integrate_fixed};
 pub use error::{LinearError, OdeError};
 pub use explicit::{ExplicitRk, SspRk2, SspRk3};
