@@ -30,7 +30,7 @@ pub use controller::{ControllerConfig, PiController, initial_step};
 pub use erk::EmbeddedRk;
 pub use events::{Direction, Event, EventRecord};
 pub use hermite::hermite_cubic;
-pub use newton::{DenseLu, NewtonConfig};
+pub use newton::NewtonConfig;
 pub use tableaus::{
     BS3_DENSE, DOP853_A, DOP853_BHAT3, DOP853_C, DOP853_D, DOP853_E5, DOPRI5_DENSE, bs3, dop853,
     dopri5,

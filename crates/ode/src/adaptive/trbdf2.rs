@@ -3,9 +3,10 @@
 
 use num_complex::Complex64;
 
-use super::newton::{DenseLu, NewtonConfig};
+use super::newton::NewtonConfig;
 use super::{AdaptiveStepper, Attempt, Tolerances, hermite_cubic};
 use crate::error::{check_dim, check_dt};
+use crate::linear::DenseLu;
 use crate::stepper::{Method, StabilityProperties, StepStats, Stepper};
 use crate::{OdeError, OdeSystem, Tableau};
 
@@ -56,7 +57,7 @@ const W: f64 = SQRT2 / 4.0;
 /// let a = AdaptiveStepper::<Stiff>::attempt(&mut m, &Stiff, 0.0, 0.1, &[1.0], &mut y1, &tol).unwrap();
 /// assert!(a.err.is_finite() && (y1[0] - 0.1f64.cos()).abs() < 1e-3);
 /// ```
-#[derive(Debug, Clone)]
+#[derive(Debug)]
 pub struct TrBdf2 {
     n: usize,
     tableau: Tableau,
@@ -66,6 +67,7 @@ pub struct TrBdf2 {
     jac_valid: bool,
     jac_fresh: bool,
     jac_stale: bool,
+    w: Vec<f64>,
     lu: DenseLu,
     lu_dh: f64,
     f0: Vec<f64>,
@@ -115,6 +117,7 @@ impl TrBdf2 {
             jac_valid: false,
             jac_fresh: false,
             jac_stale: false,
+            w: vec![0.0; n * n],
             lu: DenseLu::new(n),
             lu_dh: f64::NAN,
             f0: v(),
@@ -169,7 +172,7 @@ impl TrBdf2 {
 
     fn factor(&mut self, dh: f64, stats: &mut StepStats) -> bool {
         let n = self.n;
-        let m = self.lu.matrix_mut();
+        let m = &mut self.w;
         for j in 0..n {
             for i in 0..n {
                 let id = if i == j { 1.0 } else { 0.0 };
@@ -177,7 +180,7 @@ impl TrBdf2 {
             }
         }
         stats.factorizations += 1;
-        if self.lu.factor().is_ok() {
+        if self.lu.factor_col_major(&self.w).is_ok() {
             self.lu_dh = dh;
             true
         } else {
@@ -205,7 +208,12 @@ impl TrBdf2 {
             for i in 0..n {
                 self.delta[i] = self.psi[i] + dh * self.fz[i] - self.z[i];
             }
-            self.lu.solve_in_place(&mut self.delta);
+            if self.lu.solve_vec(&mut self.delta).is_err() {
+                return Err(NewtonFailure {
+                    iters: it,
+                    residual: f64::NAN,
+                });
+            }
             stats.linear_solves += 1;
             stats.newton_iters += 1;
             let mut acc = 0.0;
@@ -403,7 +411,9 @@ impl<S: OdeSystem + ?Sized> AdaptiveStepper<S> for TrBdf2 {
         for i in 0..self.n {
             self.delta[i] = dt * (e0 * self.f0[i] + e2 * self.f2[i] + e3 * self.f3[i]);
         }
-        self.lu.solve_in_place(&mut self.delta);
+        self.lu
+            .solve_vec(&mut self.delta)
+            .map_err(|e| OdeError::linear(t, e))?;
         stats.linear_solves += 1;
         let err = tol.norm(&self.delta, &self.y0, &self.y1);
         y_new.copy_from_slice(&self.y1);
