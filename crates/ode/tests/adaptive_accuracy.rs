@@ -88,7 +88,7 @@ fn higher_order_is_cheaper_at_tight_tolerance() {
             &Scheme::adaptive(1e-10, 1e-10),
             &p,
             0.0,
-            6.283,
+            std::f64::consts::TAU,
             &p.y0(),
             &SolveOptions::default(),
         )

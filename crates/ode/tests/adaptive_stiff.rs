@@ -57,8 +57,8 @@ fn robertson_to_1e5() {
     );
 }
 
-/// Van der Pol μ = 1000 from (2, 0) over one period T ≈ (3 − 2 ln 2) μ
-/// + 3α μ^(−1/3) ≈ 1614.4 (α ≈ 2.338, the first zero of Ai(−x); Grasman,
+/// Van der Pol μ = 1000 from (2, 0) over one period
+/// T ≈ (3 − 2 ln 2) μ + 3α μ^(−1/3) ≈ 1614.4 (α ≈ 2.338, the first zero of Ai(−x); Grasman,
 /// *Asymptotic methods for relaxation oscillations*, 1987): at rtol 1e-6 the
 /// solve takes a bounded number of steps (claim: < 5 000) without step-size
 /// collapse. The period itself, measured as the time between two falling
