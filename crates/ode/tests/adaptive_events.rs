@@ -1,0 +1,256 @@
+//! Events on the dense output: a bouncing ball with restitution (reset and
+//! continue), apex detection, terminal events, and two sign changes inside
+//! one step, for adaptive and fixed-step methods alike.
+
+use ode::solve::{Output, Scheme, SolveOptions, Status, solve};
+use ode::{Catalog, Direction, Event, OdeSystem};
+
+const G: f64 = 9.81;
+const E: f64 = 0.9;
+
+/// h' = v, v' = −g.
+struct Ball;
+impl OdeSystem for Ball {
+    fn dim(&self) -> usize {
+        2
+    }
+    fn rhs(&self, _t: f64, y: &[f64], d: &mut [f64]) {
+        d[0] = y[1];
+        d[1] = -G;
+    }
+}
+
+/// Analytic impacts from rest at height 1: t₁ = √(2/g), impact speed
+/// V = √(2g); after bounce k the speed is eᵏV, the flight lasts 2eᵏV/g and
+/// the apex height is e²ᵏ.
+fn impacts(k: usize) -> Vec<f64> {
+    let v = (2.0 * G).sqrt();
+    let mut t = vec![(2.0 / G).sqrt()];
+    for j in 1..k {
+        let last = t[j - 1];
+        t.push(last + 2.0 * E.powi(j as i32) * v / G);
+    }
+    t
+}
+
+fn ball_events<'a>() -> Vec<Event<'a>> {
+    vec![
+        Event::new(|_t, y: &[f64]| y[0])
+            .direction(Direction::Falling)
+            .reset(|_t, y: &mut [f64]| y[1] = -E * y[1]),
+        Event::new(|_t, y: &[f64]| y[1]).direction(Direction::Falling),
+    ]
+}
+
+/// The ball's motion is quadratic between bounces, so dopri5 and rk4 (and
+/// their interpolants, quartic and cubic Hermite) reproduce it up to
+/// round-off; the events are then located to the event tolerance 1e-12.
+/// Claim: the first 6 impact times and the 5 apex heights in between match
+/// the analytic values to 1e-9, for the adaptive and the fixed-step method.
+#[test]
+fn bouncing_ball_impacts_and_apexes() {
+    let cat = Catalog::standard();
+    let t_end = impacts(6)[5] + 0.1;
+    for (id, scheme) in [
+        ("dopri5", Scheme::adaptive(1e-8, 1e-10)),
+        ("rk4", Scheme::fixed(0.05)),
+        ("bs3", Scheme::adaptive(1e-6, 1e-8)),
+    ] {
+        let opts = SolveOptions {
+            output: Output::Final,
+            events: ball_events(),
+            ..Default::default()
+        };
+        let s = solve(&cat, id, &scheme, &Ball, 0.0, t_end, &[1.0, 0.0], &opts).unwrap();
+        let hits: Vec<_> = s.events.iter().filter(|e| e.index == 0).collect();
+        let apexes: Vec<_> = s.events.iter().filter(|e| e.index == 1).collect();
+        assert_eq!(hits.len(), 6, "{id}: {:?}", s.events);
+        for (h, t) in hits.iter().zip(impacts(6)) {
+            assert!((h.t - t).abs() < 1e-9, "{id}: impact at {} vs {t}", h.t);
+        }
+        assert_eq!(apexes.len(), 5, "{id}");
+        for (k, a) in apexes.iter().enumerate() {
+            let want = E.powi(2 * (k as i32 + 1));
+            assert!(
+                (a.y[0] - want).abs() < 1e-9,
+                "{id}: apex {} vs {want}",
+                a.y[0]
+            );
+        }
+        assert_eq!(s.status, Status::Completed);
+    }
+}
+
+/// A terminal event stops the solve at the event, with the state there.
+#[test]
+fn terminal_event_stops_at_the_floor() {
+    let cat = Catalog::standard();
+    let opts = SolveOptions {
+        events: vec![Event::new(|_t, y: &[f64]| y[0]).terminal()],
+        ..Default::default()
+    };
+    let s = solve(
+        &cat,
+        "dopri5",
+        &Scheme::adaptive(1e-6, 1e-9),
+        &Ball,
+        0.0,
+        10.0,
+        &[1.0, 0.0],
+        &opts,
+    )
+    .unwrap();
+    assert_eq!(s.status, Status::Terminated { event: 0 });
+    let t1 = (2.0 / G).sqrt();
+    assert!((s.t_end - t1).abs() < 1e-10);
+    assert!((s.y_end[1] + (2.0 * G).sqrt()).abs() < 1e-9);
+    assert_eq!(*s.t.last().unwrap(), s.t_end);
+}
+
+/// y' = 1 from 0: one step of size 1 (adaptive with h0 = 1, the estimate is
+/// 0 on a linear solution; fixed with Δt = 1). g = (y − 0.4)(y − 0.6) is
+/// positive at both ends of the step, so only sampling the interpolant
+/// inside the step sees its two zeros; both are found, in order.
+#[test]
+fn two_sign_changes_inside_one_step_are_found() {
+    struct Ramp;
+    impl OdeSystem for Ramp {
+        fn dim(&self) -> usize {
+            1
+        }
+        fn rhs(&self, _t: f64, _y: &[f64], d: &mut [f64]) {
+            d[0] = 1.0;
+        }
+    }
+    let cat = Catalog::standard();
+    for (id, scheme) in [
+        ("dopri5", Scheme::adaptive(1e-6, 1e-6)),
+        ("rk4", Scheme::fixed(1.0)),
+    ] {
+        let opts = SolveOptions {
+            h0: Some(1.0),
+            events: vec![Event::new(|_t, y: &[f64]| (y[0] - 0.4) * (y[0] - 0.6))],
+            ..Default::default()
+        };
+        let s = solve(&cat, id, &scheme, &Ramp, 0.0, 1.0, &[0.0], &opts).unwrap();
+        assert_eq!(s.stats.accepted, 1, "{id}: one step");
+        assert_eq!(s.events.len(), 2, "{id}: {:?}", s.events);
+        assert!(
+            (s.events[0].t - 0.4).abs() < 1e-11 && (s.events[1].t - 0.6).abs() < 1e-11,
+            "{id}"
+        );
+    }
+}
+
+/// Output at requested times comes from the dense output: the same number of
+/// steps as without output times, and the values match the exact solution.
+#[test]
+fn output_times_cost_no_extra_steps() {
+    let cat = Catalog::standard();
+    let y0 = [1.0, 0.0];
+    let plain = solve(
+        &cat,
+        "dopri5",
+        &Scheme::adaptive(1e-9, 1e-12),
+        &Ball,
+        0.0,
+        0.4,
+        &y0,
+        &SolveOptions::default(),
+    )
+    .unwrap();
+    let times: Vec<f64> = (0..=40).map(|k| k as f64 * 0.01).collect();
+    let opts = SolveOptions {
+        output: Output::Times(times.clone()),
+        ..Default::default()
+    };
+    let dense = solve(
+        &cat,
+        "dopri5",
+        &Scheme::adaptive(1e-9, 1e-12),
+        &Ball,
+        0.0,
+        0.4,
+        &y0,
+        &opts,
+    )
+    .unwrap();
+    assert_eq!(plain.stats.accepted, dense.stats.accepted);
+    assert_eq!(plain.stats.work.rhs_evals, dense.stats.work.rhs_evals);
+    assert_eq!(dense.t, times);
+    for (i, t) in times.iter().enumerate() {
+        assert!((dense.state(i)[0] - (1.0 - 0.5 * G * t * t)).abs() < 1e-12);
+    }
+}
+
+/// The negative control of the previous test: with a single sample per step
+/// (only the step's end) the two zeros are invisible.
+#[test]
+fn one_sample_per_step_misses_the_pair() {
+    struct Ramp;
+    impl OdeSystem for Ramp {
+        fn dim(&self) -> usize {
+            1
+        }
+        fn rhs(&self, _t: f64, _y: &[f64], d: &mut [f64]) {
+            d[0] = 1.0;
+        }
+    }
+    let opts = SolveOptions {
+        h0: Some(1.0),
+        event_samples: 1,
+        events: vec![Event::new(|_t, y: &[f64]| (y[0] - 0.4) * (y[0] - 0.6))],
+        ..Default::default()
+    };
+    let s = solve(
+        &Catalog::standard(),
+        "dopri5",
+        &Scheme::adaptive(1e-6, 1e-6),
+        &Ramp,
+        0.0,
+        1.0,
+        &[0.0],
+        &opts,
+    )
+    .unwrap();
+    assert!(s.events.is_empty());
+}
+
+/// A non-polynomial solution: x'' = −x from (1, 0), x = cos t, falling
+/// zeros at π/2 + 2πk. With dopri5 at rtol = atol = tol the located times
+/// are as accurate as the solution: within 100 tol (the global error bound
+/// of the proportionality test, with margin for the interpolant), for tol
+/// from 1e-5 to 1e-10.
+#[test]
+fn event_times_track_the_tolerance_on_cosine() {
+    use ode::problems::HarmonicOscillator;
+    let cat = Catalog::standard();
+    let p = HarmonicOscillator::new(1.0);
+    for tol in [1e-5, 1e-7, 1e-10] {
+        let opts = SolveOptions {
+            output: Output::Final,
+            events: vec![Event::new(|_t, y: &[f64]| y[0]).direction(Direction::Falling)],
+            ..Default::default()
+        };
+        let s = solve(
+            &cat,
+            "dopri5",
+            &Scheme::adaptive(tol, tol),
+            &p,
+            0.0,
+            20.0,
+            &[1.0, 0.0],
+            &opts,
+        )
+        .unwrap();
+        assert_eq!(s.events.len(), 3);
+        for (k, e) in s.events.iter().enumerate() {
+            let want = std::f64::consts::FRAC_PI_2 + 2.0 * std::f64::consts::PI * k as f64;
+            assert!(
+                (e.t - want).abs() < 100.0 * tol,
+                "tol {tol:e}: {} vs {want}",
+                e.t
+            );
+        }
+    }
+}
