@@ -37,7 +37,7 @@ fn ball_events<'a>() -> Vec<Event<'a>> {
     vec![
         Event::new(|_t, y: &[f64]| y[0])
             .direction(Direction::Falling)
-            .reset(|_t, y: &mut [f64]| y[1] = -E * y[1]),
+            .reset(|_t, y: &mut [f64]| y[1] *= -E),
         Event::new(|_t, y: &[f64]| y[1]).direction(Direction::Falling),
     ]
 }
