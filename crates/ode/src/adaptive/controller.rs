@@ -104,7 +104,9 @@ impl ControllerConfig {
 pub struct PiController {
     cfg: ControllerConfig,
     alpha: f64,
-    err_prev: f64,
+    /// β · ln ‖e‖ₙ₋₁, kept instead of ‖e‖ₙ₋₁ so a step costs one ln and
+    /// one exp rather than two `powf`.
+    beta_ln_prev: f64,
     rejected_last: bool,
 }
 
@@ -113,10 +115,10 @@ impl PiController {
     pub fn new(cfg: ControllerConfig, k: u32) -> Self {
         PiController {
             alpha: 1.0 / k as f64 - 0.75 * cfg.beta,
-            cfg,
             // Hairer's starting value: the first step is controlled as by an
             // I controller that saw a small previous error.
-            err_prev: 1e-4,
+            beta_ln_prev: cfg.beta * 1e-4f64.ln(),
+            cfg,
             rejected_last: false,
         }
     }
@@ -124,6 +126,7 @@ impl PiController {
     /// Judge a step with weighted error `err`: returns (accepted, factor for
     /// the next Δt). NaN or ∞ (a failed implicit solve) rejects with the
     /// smallest factor.
+    #[inline]
     pub fn propose(&mut self, err: f64) -> (bool, f64) {
         let c = &self.cfg;
         if !err.is_finite() {
@@ -134,7 +137,7 @@ impl PiController {
             let mut f = if err == 0.0 {
                 c.max_factor
             } else {
-                c.safety * err.powf(-self.alpha) * self.err_prev.powf(c.beta)
+                c.safety * (self.beta_ln_prev - self.alpha * err.ln()).exp()
             };
             f = f.clamp(c.min_factor, c.max_factor);
             if self.rejected_last {
@@ -146,7 +149,7 @@ impl PiController {
             {
                 f = 1.0;
             }
-            self.err_prev = err.max(1e-4);
+            self.beta_ln_prev = c.beta * err.max(1e-4).ln();
             self.rejected_last = false;
             (true, f)
         } else {

@@ -8,7 +8,7 @@ use super::{
 };
 use crate::error::{check_dim, check_dt, check_finite};
 use crate::solve::{Output, Solution, SolveOptions, SolveStats, Status};
-use crate::stepper::Stepper;
+use crate::stepper::{StepStats, Stepper};
 use crate::{OdeError, OdeSystem};
 
 /// Collects output states; allocation happens only in `new` (for
@@ -53,11 +53,13 @@ impl<'o> Recorder<'o> {
         }
     }
 
+    #[inline]
     fn wants_dense(&self, tb: f64) -> bool {
         matches!(self.mode, Output::Times(v) if self.next < v.len() && v[self.next] < tb)
     }
 
     /// Output for the accepted (part of a) step ending at `tb` with state `yb`.
+    #[inline]
     fn step(
         &mut self,
         tb: f64,
@@ -88,6 +90,17 @@ impl<'o> Recorder<'o> {
             self.push(t, y);
         }
     }
+}
+
+/// `StepStats` addition, inlined into the step loops.
+#[inline(always)]
+fn add(total: &mut StepStats, s: &StepStats) {
+    total.rhs_evals += s.rhs_evals;
+    total.jac_evals += s.jac_evals;
+    total.factorizations += s.factorizations;
+    total.linear_solves += s.linear_solves;
+    total.newton_iters += s.newton_iters;
+    total.cg_iters += s.cg_iters;
 }
 
 fn invalid(name: &'static str, value: f64, allowed: &'static str) -> OdeError {
@@ -180,9 +193,10 @@ where
     let mut events = Vec::new();
     let mut y = y0.to_vec();
     let mut y_new = vec![0.0; n];
-    let mut f0 = vec![0.0; n];
-    let mut work = vec![0.0; 2 * n];
-    let mut buf = vec![0.0; n];
+    // f(t₀), the initial-step scratch and the output buffer share one block.
+    let mut scratch = vec![0.0; 4 * n];
+    let (f0, rest) = scratch.split_at_mut(n);
+    let (work, buf) = rest.split_at_mut(2 * n);
 
     AdaptiveStepper::reset(stepper);
     rec.start(t0, &y);
@@ -190,14 +204,14 @@ where
     let mut t = t0;
     let mut status = Status::Completed;
     if t1 > t0 {
-        sys.rhs(t0, &y, &mut f0);
+        sys.rhs(t0, &y, f0);
         stats.work.rhs_evals += 1;
-        stepper.seed_derivative(t0, &y, &f0);
+        stepper.seed_derivative(t0, &y, f0);
         let mut h = match opts.h0 {
             Some(h) => h,
             None => {
                 stats.work.rhs_evals += 1;
-                initial_step(sys, t0, &y, &f0, stepper.order(), tol, &mut work)
+                initial_step(sys, t0, &y, f0, stepper.order(), tol, work)
             }
         };
         loop {
@@ -222,7 +236,7 @@ where
                 return Err(OdeError::StepSizeUnderflow { t, dt });
             }
             let a = stepper.attempt(sys, t, dt, &y, &mut y_new, tol)?;
-            stats.work += a.stats;
+            add(&mut stats.work, &a.stats);
             let (ok, fac) = ctrl.propose(a.err);
             h = dt * fac;
             if !ok {
@@ -237,10 +251,14 @@ where
             }
             let st: &A = stepper;
             let mut interp = |tt: f64, out: &mut [f64]| st.dense((tt - t) / dt, out);
-            let cut = scanner.scan(&opts.events, t, t_new, &mut interp, &mut events);
+            let cut = if opts.events.is_empty() {
+                None
+            } else {
+                scanner.scan(&opts.events, t, t_new, &mut interp, &mut events)
+            };
             match cut {
                 None => {
-                    rec.step(t_new, &y_new, &mut interp, &mut buf);
+                    rec.step(t_new, &y_new, &mut interp, buf);
                     std::mem::swap(&mut y, &mut y_new);
                     t = t_new;
                     if last {
@@ -249,7 +267,7 @@ where
                 }
                 Some((t_ev, i)) => {
                     y.copy_from_slice(&scanner.y_event);
-                    rec.step(t_ev, &y, &mut interp, &mut buf);
+                    rec.step(t_ev, &y, &mut interp, buf);
                     let ev = &opts.events[i];
                     ev.apply_reset(t_ev, &mut y);
                     check_finite(t_ev, &y)?;
@@ -335,8 +353,11 @@ where
             t_new = t1;
         }
         let h = t_new - t;
-        y_old.copy_from_slice(&y);
-        stats.work += stepper.step(sys, t, h, &mut y)?;
+        if need_interp {
+            y_old.copy_from_slice(&y);
+        }
+        let st = stepper.step(sys, t, h, &mut y)?;
+        add(&mut stats.work, &st);
         stats.accepted += 1;
         k += 1;
         if !need_interp {

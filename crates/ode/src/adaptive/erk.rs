@@ -217,19 +217,27 @@ impl EmbeddedRk {
     fn stages<S: OdeSystem + ?Sized>(&mut self, sys: &S, t: f64, dt: f64, y: &[f64]) -> u64 {
         let n = self.n;
         let mut evals = 0;
-        if self.accepted_pending {
+        // The first stage is reused when the step starts where the last
+        // accepted one ended (FSAL) or where the last rejected one started.
+        let reuse = if self.accepted_pending {
             self.accepted_pending = false;
             self.k0_valid = false;
             if self.fsal && t == self.t1 && y == self.y1.as_slice() {
                 let s = self.tableau.stages();
-                self.k.copy_within((s - 1) * n..s * n, 0);
-                self.y0.copy_from_slice(y);
+                let (first, rest) = self.k.split_at_mut((s - 1) * n);
+                copy_small(&mut first[..n], &rest[..n]);
+                copy_small(&mut self.y0, y);
                 self.t0 = t;
                 self.k0_valid = true;
+                true
+            } else {
+                false
             }
-        }
-        if !(self.k0_valid && t == self.t0 && y == self.y0.as_slice()) {
-            self.y0.copy_from_slice(y);
+        } else {
+            self.k0_valid && t == self.t0 && y == self.y0.as_slice()
+        };
+        if !reuse {
+            copy_small(&mut self.y0, y);
             self.t0 = t;
             sys.rhs(t, y, &mut self.k[..n]);
             evals += 1;
@@ -245,13 +253,7 @@ impl EmbeddedRk {
             } else {
                 &mut self.stage
             };
-            target.copy_from_slice(y);
-            for &(j, aij) in &self.rows[i] {
-                let h = dt * aij;
-                for (st, kv) in target.iter_mut().zip(&done[j * n..(j + 1) * n]) {
-                    *st += h * kv;
-                }
-            }
+            combine(target, Some(y), done, &self.rows[i], dt);
             sys.rhs(t + c[i] * dt, target, &mut rest[..n]);
             evals += 1;
         }
@@ -269,23 +271,29 @@ impl EmbeddedRk {
         evals
     }
 
-    fn error_norm(&self, tol: &Tolerances) -> f64 {
+    /// Weighted RMS norm of the error estimate; ∞ if yₙ₊₁ is not finite (a
+    /// non-finite candidate is an infinitely bad step: the controller shrinks
+    /// Δt instead of the solve failing on an overflow it can avoid).
+    #[inline(always)]
+    fn error_norm(&mut self, tol: &Tolerances) -> f64 {
         let n = self.n;
-        let (y0, y1, k) = (&self.y0, &self.y1, &self.k);
         match &self.estimate {
             Estimate::Embedded(d) => {
-                let mut acc = 0.0;
-                for i in 0..n {
-                    let mut e = 0.0;
-                    for &(j, dj) in d {
-                        e += dj * k[j * n + i];
-                    }
-                    let r = self.h * e / tol.scale(i, y0[i], y1[i]);
-                    acc += r * r;
+                // e = Δt Σ dⱼ kⱼ by axpys into the free stage buffer, then one
+                // fused pass for the norm and the finiteness of yₙ₊₁.
+                let e = &mut self.stage;
+                combine(e, None, &self.k, d, self.h);
+                let (acc, nonfinite) = tol.weighted_sum_sq(e, &self.y0, &self.y1);
+                if nonfinite != 0.0 || n == 0 {
+                    return if n == 0 { 0.0 } else { f64::INFINITY };
                 }
-                if n == 0 { 0.0 } else { (acc / n as f64).sqrt() }
+                (acc / n as f64).sqrt()
             }
             Estimate::Dop853 { e5, e3 } => {
+                let (y0, y1, k) = (&self.y0, &self.y1, &self.k);
+                if check_finite(0.0, y1).is_err() {
+                    return f64::INFINITY;
+                }
                 let (mut s5, mut s3) = (0.0, 0.0);
                 for i in 0..n {
                     let sc = tol.scale(i, y0[i], y1[i]);
@@ -306,6 +314,77 @@ impl EmbeddedRk {
             }
         }
     }
+}
+
+/// dst ← src for the short vectors of small systems without a `memcpy`
+/// call (which dominates a copy of 2–8 values).
+#[inline(always)]
+fn copy_small(dst: &mut [f64], src: &[f64]) {
+    match dst.len() {
+        1 => dst[..1].copy_from_slice(&src[..1]),
+        2 => dst[..2].copy_from_slice(&src[..2]),
+        3 => dst[..3].copy_from_slice(&src[..3]),
+        4 => dst[..4].copy_from_slice(&src[..4]),
+        5 => dst[..5].copy_from_slice(&src[..5]),
+        6 => dst[..6].copy_from_slice(&src[..6]),
+        7 => dst[..7].copy_from_slice(&src[..7]),
+        8 => dst[..8].copy_from_slice(&src[..8]),
+        _ => dst.copy_from_slice(src),
+    }
+}
+
+/// target = base + h Σⱼ aⱼ kⱼ (base 0 if `None`), kⱼ = k[j n..(j+1) n].
+///
+/// Small systems dominate adaptive benchmarks, where loop overhead of
+/// length-n axpys costs more than the arithmetic; for n ≤ 8 the kernel is
+/// instantiated with n known at compile time, so the component loops unroll
+/// and the accumulator lives in registers (see `benches/adaptive.rs`).
+#[inline(always)]
+fn combine(target: &mut [f64], base: Option<&[f64]>, k: &[f64], row: &[(usize, f64)], h: f64) {
+    match target.len() {
+        1 => combine_n::<1>(target, base, k, row, h),
+        2 => combine_n::<2>(target, base, k, row, h),
+        3 => combine_n::<3>(target, base, k, row, h),
+        4 => combine_n::<4>(target, base, k, row, h),
+        5 => combine_n::<5>(target, base, k, row, h),
+        6 => combine_n::<6>(target, base, k, row, h),
+        7 => combine_n::<7>(target, base, k, row, h),
+        8 => combine_n::<8>(target, base, k, row, h),
+        n => {
+            match base {
+                Some(b) => target.copy_from_slice(b),
+                None => target.fill(0.0),
+            }
+            for &(j, a) in row {
+                let ha = h * a;
+                for (t, kv) in target.iter_mut().zip(&k[j * n..(j + 1) * n]) {
+                    *t += ha * kv;
+                }
+            }
+        }
+    }
+}
+
+#[inline(always)]
+fn combine_n<const N: usize>(
+    target: &mut [f64],
+    base: Option<&[f64]>,
+    k: &[f64],
+    row: &[(usize, f64)],
+    h: f64,
+) {
+    let mut acc = [0.0; N];
+    if let Some(b) = base {
+        acc.copy_from_slice(&b[..N]);
+    }
+    for &(j, a) in row {
+        let ha = h * a;
+        let kj = &k[j * N..(j + 1) * N];
+        for c in 0..N {
+            acc[c] += ha * kj[c];
+        }
+    }
+    target[..N].copy_from_slice(&acc);
 }
 
 impl Method for EmbeddedRk {
@@ -358,21 +437,24 @@ impl<S: OdeSystem + ?Sized> AdaptiveStepper<S> for EmbeddedRk {
         y_new: &mut [f64],
         tol: &Tolerances,
     ) -> Result<Attempt, OdeError> {
-        check_dt(dt)?;
-        check_dim("y", self.n, y.len())?;
-        check_dim("y_new", self.n, y_new.len())?;
-        check_dim("system", self.n, sys.dim())?;
-        check_dim("tolerances", self.n, tol.dim())?;
+        // One branch on the fast path; the specific error only on failure.
+        let n = self.n;
+        if !(dt.is_finite() && dt > 0.0)
+            || y.len() != n
+            || y_new.len() != n
+            || sys.dim() != n
+            || tol.dim() != n
+        {
+            check_dt(dt)?;
+            check_dim("y", n, y.len())?;
+            check_dim("y_new", n, y_new.len())?;
+            check_dim("system", n, sys.dim())?;
+            check_dim("tolerances", n, tol.dim())?;
+        }
         let evals = self.stages(sys, t, dt, y);
-        y_new.copy_from_slice(&self.y1);
-        // A non-finite candidate is an infinitely bad step: the controller
-        // shrinks Δt instead of the solve failing on an overflow it can avoid.
-        let err = if check_finite(t + dt, y_new).is_err() {
-            f64::INFINITY
-        } else {
-            let e = self.error_norm(tol);
-            if e.is_nan() { f64::INFINITY } else { e }
-        };
+        copy_small(y_new, &self.y1);
+        let e = self.error_norm(tol);
+        let err = if e.is_nan() { f64::INFINITY } else { e };
         Ok(Attempt {
             err,
             stats: StepStats {

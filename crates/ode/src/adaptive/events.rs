@@ -166,8 +166,9 @@ impl EventScanner {
             g_left: vec![0.0; n_events],
             g_p: vec![0.0; n_events],
             g_q: vec![0.0; n_events],
-            y_q: vec![0.0; n],
-            y_event: vec![0.0; n],
+            // No events, no state buffers: a plain solve allocates less.
+            y_q: vec![0.0; if n_events > 0 { n } else { 0 }],
+            y_event: vec![0.0; if n_events > 0 { n } else { 0 }],
             samples,
             tol,
         })

@@ -64,6 +64,9 @@ impl Tol {
 pub struct Tolerances {
     rtol: Vec<f64>,
     atol: Vec<f64>,
+    /// (rtol, atol) when both are scalars: the norm loop then streams only
+    /// the state and error vectors.
+    scalar: Option<(f64, f64)>,
 }
 
 impl Tolerances {
@@ -100,9 +103,14 @@ impl Tolerances {
             Tol::Scalar(v) => vec![*v; n],
             Tol::PerComponent(v) => v.clone(),
         };
+        let scalar = match (&rtol, &atol) {
+            (Tol::Scalar(r), Tol::Scalar(a)) => Some((*r, *a)),
+            _ => None,
+        };
         Ok(Tolerances {
             rtol: expand(&rtol),
             atol: expand(&atol),
+            scalar,
         })
     }
 
@@ -125,6 +133,29 @@ impl Tolerances {
     #[inline]
     pub fn scale(&self, i: usize, y0: f64, y1: f64) -> f64 {
         self.atol[i] + self.rtol[i] * y0.abs().max(y1.abs())
+    }
+
+    /// Σᵢ (eᵢ/scᵢ)² with scales from `y0` and `y1`, and Σᵢ y1ᵢ·0, which is
+    /// 0 iff every y1ᵢ is finite (so callers check the candidate state in the
+    /// same pass).
+    #[inline(always)]
+    pub fn weighted_sum_sq(&self, e: &[f64], y0: &[f64], y1: &[f64]) -> (f64, f64) {
+        let mut acc = 0.0;
+        let mut probe = 0.0;
+        if let Some((rt, at)) = self.scalar {
+            for ((ei, a), b) in e.iter().zip(y0).zip(y1) {
+                let r = ei / (at + rt * a.abs().max(b.abs()));
+                acc += r * r;
+                probe += b * 0.0;
+            }
+            return (acc, probe);
+        }
+        for ((((ei, a), b), at), rt) in e.iter().zip(y0).zip(y1).zip(&self.atol).zip(&self.rtol) {
+            let r = ei / (at + rt * a.abs().max(b.abs()));
+            acc += r * r;
+            probe += b * 0.0;
+        }
+        (acc, probe)
     }
 
     /// Weighted RMS norm of `e` with scales from `y0` and `y1` (see the
