@@ -1,4 +1,4 @@
-//! The solve loops behind [`crate::solve`]: adaptive (controller, rejected
+//! The solve loops behind [`crate::solve()`]: adaptive (controller, rejected
 //! steps retried, dense output) and fixed-step (Hermite dense output for
 //! events and output times). Both record into the same [`Solution`].
 

@@ -11,7 +11,7 @@
 //!
 //! Methods: [`EmbeddedRk`] runs `bs3`, `dopri5` and `dop853`; [`TrBdf2`] is
 //! the L-stable adaptive stiff method `trbdf2`. The one entry point that
-//! drives them (and the fixed-step methods) is [`crate::solve`].
+//! drives them (and the fixed-step methods) is [`crate::solve()`].
 
 // Index loops over components and stages mirror the formulas.
 #![allow(clippy::needless_range_loop)]
