@@ -313,3 +313,40 @@ fn each_bad_option_returns_its_error() {
         other => panic!("expected StepSizeUnderflow, got {other:?}"),
     }
 }
+
+/// The same ids run fixed-step through the same entry point: the global
+/// error at t1 on Kepler (e = 0.1: nonlinear, exact solution, smooth enough
+/// that 8th order is asymptotic before round-off) falls like Δtᵖ with p
+/// the main weights' order, fitted by least squares over 5 step sizes
+/// (claim: within ±0.3 of 3, 5, 8 and 2).
+#[test]
+fn fixed_step_orders_of_the_adaptive_ids() {
+    let cat = Catalog::standard();
+    let p = Kepler::new(0.1);
+    let t1 = 2.0 * std::f64::consts::PI;
+    let cases: [(&str, f64, [f64; 5]); 4] = [
+        ("bs3", 3.0, [100.0, 141.0, 200.0, 283.0, 400.0]),
+        ("dopri5", 5.0, [100.0, 141.0, 200.0, 283.0, 400.0]),
+        ("dop853", 8.0, [24.0, 28.0, 34.0, 40.0, 48.0]),
+        ("trbdf2", 2.0, [100.0, 141.0, 200.0, 283.0, 400.0]),
+    ];
+    for (id, order, ns) in cases {
+        let dts: Vec<f64> = ns.iter().map(|n| t1 / n).collect();
+        let errs: Vec<f64> = dts
+            .iter()
+            .map(|&dt| {
+                let opts = SolveOptions {
+                    output: Output::Final,
+                    ..Default::default()
+                };
+                let s = solve(&cat, id, &Scheme::fixed(dt), &p, 0.0, t1, &p.y0(), &opts).unwrap();
+                max_abs_err(&p, t1, &s.y_end)
+            })
+            .collect();
+        let k = slope(&dts, &errs);
+        assert!(
+            (k - order).abs() < 0.3,
+            "{id}: fixed-step order {k} (errors {errs:?})"
+        );
+    }
+}

@@ -111,3 +111,71 @@ fn van_der_pol_mu_1000_one_period() {
         "period {measured} vs {period}"
     );
 }
+
+/// L-stability of `trbdf2`, claimed by its docs, checked two ways: R(z)
+/// from the tableau has |R(iy)| ≤ 1 on the imaginary axis and R(z) → 0 as
+/// z → −∞; and one fixed step of y' = λy (λ = −10⁶, Δt = 1) and of a
+/// rotation (ωΔt = 5) reproduce R(λΔt) and |R(5i)|.
+#[test]
+fn trbdf2_is_l_stable_by_r_and_by_stepping() {
+    use ode::adaptive::TrBdf2;
+    use ode::{Complex64, Method, OdeSystem, Stepper};
+    let m = TrBdf2::new(1);
+    assert!(m.stability_properties().unwrap().l_stable);
+    for k in -400..=400 {
+        let z = Complex64::new(0.0, k as f64 * 0.25);
+        assert!(
+            m.stability(z).unwrap().norm() <= 1.0 + 1e-12,
+            "|R({z})| > 1"
+        );
+    }
+    let far = m.stability(Complex64::new(-1e8, 0.0)).unwrap().norm();
+    assert!(far < 1e-7, "|R(-1e8)| = {far}");
+
+    struct Decay(f64);
+    impl OdeSystem for Decay {
+        fn dim(&self) -> usize {
+            1
+        }
+        fn rhs(&self, _t: f64, y: &[f64], d: &mut [f64]) {
+            d[0] = self.0 * y[0];
+        }
+        fn jacobian(&self, _t: f64, _y: &[f64], j: &mut [f64]) -> bool {
+            j[0] = self.0;
+            true
+        }
+    }
+    let mut st = TrBdf2::new(1);
+    let mut y = [1.0];
+    st.step(&Decay(-1e6), 0.0, 1.0, &mut y).unwrap();
+    let r = m.stability(Complex64::new(-1e6, 0.0)).unwrap().re;
+    // Newton stops at its fixed-step tolerance, rtol 1e-10 on |y₀| = 1.
+    assert!((y[0] - r).abs() < 1e-10, "stepped {} vs R = {r}", y[0]);
+
+    struct Rotation(f64);
+    impl OdeSystem for Rotation {
+        fn dim(&self) -> usize {
+            2
+        }
+        fn rhs(&self, _t: f64, y: &[f64], d: &mut [f64]) {
+            d[0] = -self.0 * y[1];
+            d[1] = self.0 * y[0];
+        }
+        fn jacobian(&self, _t: f64, _y: &[f64], j: &mut [f64]) -> bool {
+            j.copy_from_slice(&[0.0, self.0, -self.0, 0.0]);
+            true
+        }
+        fn is_linear(&self) -> bool {
+            true
+        }
+    }
+    let mut st = TrBdf2::new(2);
+    let mut y = [1.0, 0.0];
+    st.step(&Rotation(5.0), 0.0, 1.0, &mut y).unwrap();
+    let amp = (y[0] * y[0] + y[1] * y[1]).sqrt();
+    let r = m.stability(Complex64::new(0.0, 5.0)).unwrap().norm();
+    assert!(
+        (amp - r).abs() < 1e-8 && amp < 1.0,
+        "amplitude {amp} vs |R(5i)| = {r}"
+    );
+}
