@@ -9,15 +9,17 @@ use ode::{Catalog, Counted};
 /// < 2 000; an explicit method would need ~10⁸ for stability), and the
 /// linear invariant y₁ + y₂ + y₃ = 1, preserved exactly by every
 /// Runge–Kutta method and here by each Newton update (1ᵀW = 1ᵀ), holds to
-/// 1e-10 at every output. Hairer–Wanner's reference values at t = 1e5
-/// (II, §IV.10 tables; y₁ ≈ 1.786e-2 at t = 1e5 is not quoted there, so
-/// we check the physical limits instead): y₁, y₃ ∈ [0, 1], y₂ ≥ 0 tiny, y₁
-/// decreasing.
+/// 1e-10 at every output. At t = 40 the state matches the standard
+/// reference (Hairer & Wanner, *Solving ODEs II*, §IV.10:
+/// y₁ = 0.7158270687, y₂ = 9.185534765e-6, y₃ = 0.2841637457) to 1e-4
+/// relative, a bound from rtol 1e-6 with the global error growth of a
+/// 2nd-order method over the transient.
 #[test]
 fn robertson_to_1e5() {
     let cat = Catalog::standard();
     let p = Robertson;
-    let times: Vec<f64> = (0..=10).map(|k| 10f64.powi(k - 5)).collect();
+    let mut times: Vec<f64> = (0..=10).map(|k| 10f64.powi(k - 5)).collect();
+    times.insert(7, 40.0);
     let opts = SolveOptions {
         output: Output::Times(times.clone()),
         ..Default::default()
@@ -49,6 +51,18 @@ fn robertson_to_1e5() {
         assert!(y[1] >= -1e-12 && y[1] < 4e-5, "y2 = {}", y[1]);
         assert!(y[0] <= prev_y1 + 1e-9);
         prev_y1 = y[0];
+    }
+    let at40 = s.state(7);
+    println!("robertson at 40: {at40:?}");
+    let want = [0.7158270687, 9.185534765e-6, 0.2841637457];
+    for i in 0..3 {
+        assert!(
+            (at40[i] - want[i]).abs() < 1e-4 * want[i],
+            "y{} at t = 40: {} vs {}",
+            i + 1,
+            at40[i],
+            want[i]
+        );
     }
     // Reuse: far fewer Jacobians and factorizations than steps.
     assert!(s.stats.work.jac_evals < s.stats.accepted, "{:?}", s.stats);
