@@ -3,128 +3,15 @@
 use std::cell::{Cell, RefCell};
 
 use super::jacobian::{
-    LINEAR_STEP, NONLINEAR_STEP, color_columns, fd_jacobian_rel, fd_jacobian_sparse, fd_jvp,
+    FdScheme, LINEAR_STEP, NONLINEAR_STEP, color_columns, fd_jacobian_central, fd_jacobian_rel,
+    fd_jacobian_sparse, fd_jvp,
 };
 use crate::linear::{
-    Cg, CgParams, DenseLu, LinearOperator, LinearSolver, SparseLu, coo_matvec, dense_matvec,
+    Cg, DenseLu, LinearOperator, LinearSolver, SparseLu, coo_matvec, dense_matvec,
 };
 use crate::{OdeError, OdeSystem, StepStats};
 
-/// Which linear solver handles W = I − cJ.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub enum LinearChoice {
-    /// Dense LU (faer): J dense n×n, analytic or by finite differences
-    /// (n rhs evaluations). The default; storage n² allocated up front.
-    #[default]
-    DenseLu,
-    /// Sparse LU (faer) on the system's
-    /// [`jacobian_pattern`](OdeSystem::jacobian_pattern), values analytic or by
-    /// coloured finite differences; symbolic analysis once (at the first
-    /// step, which therefore allocates), numeric refactorization per Jacobian.
-    SparseLu,
-    /// Matrix-free CG with these parameters. W must be SPD (J symmetric and
-    /// c·λ_max(J) < 1, e.g. diffusion). Uses the sparse Jacobian if the system
-    /// has a pattern (then Jacobi-preconditioned), else J·v from
-    /// [`jvp`](OdeSystem::jvp) or by one finite difference per product
-    /// (unpreconditioned).
-    Cg(CgParams),
-}
-
-/// How often Newton re-linearizes.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub enum NewtonMode {
-    /// Modified (simplified) Newton: keep J and the factorization of W
-    /// across iterations and steps while the iteration contracts; re-evaluate
-    /// J when the contraction rate θ exceeds
-    /// [`NewtonParams::refresh_rate`], refactor W when c = hγ changes. The
-    /// default.
-    #[default]
-    Modified,
-    /// Full Newton: new J and factorization every iteration (quadratic
-    /// convergence, one factorization per iteration).
-    Full,
-    /// The lecture's "one linearize and solve cycle": J at the start of each
-    /// step, one Newton iteration per stage from the predictor and no
-    /// convergence test (linearly implicit / Rosenbrock–Euler for backward
-    /// Euler; keeps the order of the underlying one-stage methods because J
-    /// is exact at yₙ).
-    Linearized,
-}
-
-/// Parameters of [`Newton`].
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct NewtonParams {
-    /// Re-linearization policy. Default [`NewtonMode::Modified`].
-    pub mode: NewtonMode,
-    /// Linear solver for W. Default [`LinearChoice::DenseLu`].
-    pub linear: LinearChoice,
-    /// Relative tolerance of the scaled increment: converged when
-    /// ‖δ‖_w ≤ 1 with the RMS norm weighted by wᵢ = atol + rtol·max(|zᵢ|, |ψᵢ|),
-    /// ψ the stage's known part (≈ yₙ). Default 1e-10, well below the
-    /// discretization error at any step size the order tests use; an
-    /// adaptive controller should pass κ·tol with κ ≈ 0.01–0.1.
-    pub rtol: f64,
-    /// Absolute tolerance (same units as y). Default 1e-12.
-    pub atol: f64,
-    /// Iteration cap per stage solve (per Jacobian). Default 12.
-    pub max_iters: usize,
-    /// Contraction rate θ = ‖δₖ‖/‖δₖ₋₁‖ above which modified Newton
-    /// re-evaluates the Jacobian at the current iterate (also done when
-    /// θ^(iterations left)·‖δ‖/(1 − θ) predicts that the cap would be hit).
-    /// Default 0.3. Increments that grow (θ ≥ 1) with a Jacobian evaluated
-    /// in this step are divergence.
-    pub refresh_rate: f64,
-}
-
-impl Default for NewtonParams {
-    fn default() -> Self {
-        NewtonParams {
-            mode: NewtonMode::Modified,
-            linear: LinearChoice::DenseLu,
-            rtol: 1e-10,
-            atol: 1e-12,
-            max_iters: 12,
-            refresh_rate: 0.3,
-        }
-    }
-}
-
-impl NewtonParams {
-    /// Check the ranges: tolerances finite and ≥ 0 with rtol + atol > 0,
-    /// `max_iters` ≥ 1, 0 < `refresh_rate` < 1, CG tolerances > 0.
-    pub fn validate(&self) -> Result<(), OdeError> {
-        let bad = |name, value: f64, allowed| OdeError::InvalidOption {
-            name,
-            value: value.to_string(),
-            allowed,
-        };
-        if !(self.rtol.is_finite() && self.rtol >= 0.0) {
-            return Err(bad("newton.rtol", self.rtol, "finite and >= 0"));
-        }
-        if !(self.atol.is_finite() && self.atol >= 0.0) || self.atol + self.rtol == 0.0 {
-            return Err(bad(
-                "newton.atol",
-                self.atol,
-                "finite, >= 0, and rtol + atol > 0",
-            ));
-        }
-        if self.max_iters == 0 {
-            return Err(bad("newton.max_iters", 0.0, ">= 1"));
-        }
-        if !(self.refresh_rate > 0.0 && self.refresh_rate < 1.0) {
-            return Err(bad("newton.refresh_rate", self.refresh_rate, "in (0, 1)"));
-        }
-        if let LinearChoice::Cg(p) = self.linear {
-            if !(p.rel_tol > 0.0 || p.abs_tol > 0.0) || p.rel_tol.is_nan() || p.abs_tol.is_nan() {
-                return Err(bad("cg.rel_tol", p.rel_tol, "rel_tol or abs_tol > 0"));
-            }
-            if p.max_iters == 0 {
-                return Err(bad("cg.max_iters", 0.0, ">= 1"));
-            }
-        }
-        Ok(())
-    }
-}
+pub use super::params::{LinearChoice, NewtonMode, NewtonParams};
 
 /// Where J lives between linearizations.
 #[derive(Debug)]
@@ -156,6 +43,9 @@ struct IterationMatrix<'a, S: ?Sized> {
     f0: &'a [f64],
     work: &'a RefCell<Vec<f64>>,
     fd_evals: &'a Cell<u64>,
+    /// Apply stored sparse J through the system's analytic J·v instead
+    /// (matrix-free CG: a stencil beats a triplet product).
+    use_jvp: bool,
 }
 
 impl<S: OdeSystem + ?Sized> LinearOperator for IterationMatrix<'_, S> {
@@ -165,6 +55,9 @@ impl<S: OdeSystem + ?Sized> LinearOperator for IterationMatrix<'_, S> {
     fn apply(&self, x: &[f64], out: &mut [f64]) {
         match self.jac {
             Jac::Dense(j) => dense_matvec(self.n, j, x, out),
+            Jac::Sparse { .. } | Jac::MatrixFree(true) if self.use_jvp => {
+                self.sys.jvp(self.t, self.y, x, out);
+            }
             Jac::Sparse {
                 pattern, values, ..
             } => coo_matvec(pattern, values, x, out),
@@ -245,12 +138,16 @@ impl<S: OdeSystem + ?Sized> LinearOperator for IterationMatrix<'_, S> {
 ///
 /// Each iteration solves W δ = ψ + c f(τ, z) − z with W = I − cJ and sets
 /// z ← z + δ. Convergence is judged on the scaled increment ‖δ‖_w ≤ 1 (see
-/// [`NewtonParams::rtol`]); increments that grow (θ = ‖δₖ‖/‖δₖ₋₁‖ ≥ 1) under
-/// a Jacobian evaluated in this step are [`OdeError::NewtonDiverged`], the
-/// iteration cap is [`OdeError::NewtonNotConverged`], both with the
-/// iteration count and the RMS norm of the last residual. With
-/// [`NewtonMode::Modified`] a stale J (from an earlier step) that stalls or
-/// diverges is first re-evaluated, and the stage restarted from its predictor.
+/// [`NewtonParams::rtol`]). With [`NewtonMode::Modified`], J and the
+/// factorization of W are kept across iterations and steps; J is
+/// re-evaluated at the current iterate when the contraction rate
+/// θ = ‖δₖ‖/‖δₖ₋₁‖ exceeds [`NewtonParams::refresh_rate`] or predicts missing
+/// the cap, and a kept-J step whose increment grows (θ ≥ 1) is undone and
+/// redone with J at its starting point. Divergence — a true Newton step (J
+/// at its starting iterate) larger than the previous true Newton step, or a
+/// non-finite iterate — is [`OdeError::NewtonDiverged`]; the iteration cap is
+/// [`OdeError::NewtonNotConverged`]; both carry the iteration count and the
+/// RMS norm of the last residual ψ + c f(τ, z) − z.
 ///
 /// Systems with [`is_linear`](OdeSystem::is_linear) take the fast path: J is
 /// evaluated once, W factored once per distinct c, and each stage costs one
@@ -299,6 +196,7 @@ pub struct Newton {
     f_work: Vec<f64>,
     jvp_work: RefCell<Vec<f64>>,
     fd_evals: Cell<u64>,
+    use_jvp: bool,
 }
 
 /// `LinearSolver + Debug`, so `Newton` can derive `Debug`.
@@ -336,6 +234,7 @@ impl Newton {
             f_work: vec![0.0; n],
             jvp_work: RefCell::new(vec![0.0; n]),
             fd_evals: Cell::new(0),
+            use_jvp: false,
         })
     }
 
@@ -408,12 +307,28 @@ impl Newton {
         if needs_jac {
             self.linearize(sys, t_step, tau, z, stats)?;
         }
-        if self.c_factored != Some(c) {
+        // Drivers land on output times with steps that differ in the last
+        // bits, and adaptive steps change by small factors: a one-shot solve
+        // needs W exactly (rounding-level c), an iterated one only a good W.
+        let tol = if one_shot || mode == NewtonMode::Full {
+            1e-12
+        } else {
+            self.params.refactor_tol
+        };
+        if !self
+            .c_factored
+            .is_some_and(|cf| ((c - cf) / cf).abs() <= tol)
+        {
             self.factor(sys, t_step, c, stats)?;
         }
-        self.z0.copy_from_slice(z);
-        let mut restarted = false;
+        // `exact_step`: J was evaluated at the iterate the next δ starts
+        // from, so δ is a true Newton step. Divergence is a true Newton step
+        // larger than the previous true Newton step (or a non-finite one); a
+        // modified step that grows (θ ≥ 1 against the previous step with the
+        // same J) is undone and retried with J at its starting point.
+        let mut exact_step = needs_jac;
         let mut prev: Option<f64> = None;
+        let mut prev_exact: Option<f64> = None;
         let mut iters = 0usize;
         loop {
             sys.rhs(tau, z, &mut self.res);
@@ -424,6 +339,7 @@ impl Newton {
             let residual = rms(&self.res);
             self.delta.copy_from_slice(&self.res);
             self.solve_linear(sys, t_step, c, stats)?;
+            self.z0.copy_from_slice(z);
             for (zi, d) in z.iter_mut().zip(&self.delta) {
                 *zi += d;
             }
@@ -433,61 +349,59 @@ impl Newton {
                 return Ok(());
             }
             let norm = weighted_rms(&self.delta, z, psi, self.params.rtol, self.params.atol);
-            if norm <= 1.0 {
+            let finite = norm.is_finite() && residual.is_finite();
+            if norm <= 1.0 && finite {
                 return Ok(());
             }
-            let theta = match prev {
-                _ if !norm.is_finite() || !residual.is_finite() => f64::INFINITY,
-                Some(p) => norm / p,
-                None => 0.0,
-            };
-            let stale = !self.jac_fresh;
-            if theta >= 1.0 {
-                if stale && !restarted {
-                    // A Jacobian from an earlier step may simply be too old.
-                    restarted = true;
-                    z.copy_from_slice(&self.z0);
-                    self.linearize(sys, t_step, tau, z, stats)?;
-                    self.factor(sys, t_step, c, stats)?;
-                    prev = None;
-                    iters = 0;
-                    continue;
-                }
+            let was_exact = exact_step;
+            exact_step = false;
+            if was_exact && (!finite || prev_exact.is_some_and(|p| norm >= p)) {
                 return Err(OdeError::NewtonDiverged {
                     t: t_step,
                     iterations: iters,
                     residual,
                 });
             }
+            let theta = match prev {
+                _ if !finite => f64::INFINITY,
+                Some(p) => norm / p,
+                None => 0.0,
+            };
+            if was_exact {
+                prev_exact = Some(norm);
+            }
+            if theta >= 1.0 {
+                // Undo the modified step; linearize where it started.
+                z.copy_from_slice(&self.z0);
+                self.linearize(sys, t_step, tau, z, stats)?;
+                self.factor(sys, t_step, c, stats)?;
+                exact_step = true;
+                prev = None;
+            } else {
+                prev = Some(norm);
+            }
             if iters >= self.params.max_iters {
-                if stale && !restarted {
-                    restarted = true;
-                    z.copy_from_slice(&self.z0);
-                    self.linearize(sys, t_step, tau, z, stats)?;
-                    self.factor(sys, t_step, c, stats)?;
-                    prev = None;
-                    iters = 0;
-                    continue;
-                }
                 return Err(OdeError::NewtonNotConverged {
                     t: t_step,
                     iterations: iters,
                     residual,
                 });
             }
+            if exact_step {
+                continue;
+            }
             // Hairer–Wanner's rate test: with contraction θ the remaining
             // iterations reduce the increment at best to θ^(left)·‖δ‖.
             let left = (self.params.max_iters - iters) as i32;
             let too_slow = theta > self.params.refresh_rate
-                || (prev.is_some() && theta.powi(left) / (1.0 - theta) * norm > 1.0);
+                || (theta > 0.0 && theta.powi(left) / (1.0 - theta) * norm > 1.0);
             if mode == NewtonMode::Full || too_slow {
-                // Re-linearize where we are: the next step is a full Newton step.
+                // Re-linearize where we are: the next step is a Newton step.
                 self.linearize(sys, t_step, tau, z, stats)?;
                 self.factor(sys, t_step, c, stats)?;
+                exact_step = true;
                 prev = None;
-                continue;
             }
-            prev = Some(norm);
         }
     }
 
@@ -516,18 +430,24 @@ impl Newton {
             Jac::Dense(j) => {
                 if !sys.jacobian(t, y, j) {
                     sys.rhs(t, y, &mut self.f_j);
-                    fd_jacobian_rel(
-                        sys,
-                        t,
-                        y,
-                        &self.f_j,
-                        j,
-                        &mut self.y_work,
-                        &mut self.f_work,
-                        rel,
-                    );
-                    stats.rhs_evals += 1 + n as u64;
                     self.have_f_j = true;
+                    if self.params.fd == FdScheme::Central && !sys.is_linear() {
+                        let fm = self.jvp_work.get_mut();
+                        fd_jacobian_central(sys, t, y, j, &mut self.y_work, &mut self.f_work, fm);
+                        stats.rhs_evals += 1 + 2 * n as u64;
+                    } else {
+                        fd_jacobian_rel(
+                            sys,
+                            t,
+                            y,
+                            &self.f_j,
+                            j,
+                            &mut self.y_work,
+                            &mut self.f_work,
+                            rel,
+                        );
+                        stats.rhs_evals += 1 + n as u64;
+                    }
                 }
             }
             Jac::Sparse {
@@ -536,6 +456,8 @@ impl Newton {
                 coloring,
                 incr,
             } => {
+                self.use_jvp = matches!(self.params.linear, LinearChoice::Cg(_))
+                    && sys.jvp(t, y, y, &mut self.f_work);
                 if !sys.jacobian_sparse_values(t, y, values) {
                     let col = coloring.get_or_insert_with(|| color_columns(n, pattern));
                     sys.rhs(t, y, &mut self.f_j);
@@ -558,6 +480,7 @@ impl Newton {
             }
             Jac::MatrixFree(analytic) => {
                 *analytic = sys.jvp(t, y, y, &mut self.f_work);
+                self.use_jvp = *analytic;
                 if !*analytic {
                     sys.rhs(t, y, &mut self.f_j);
                     stats.rhs_evals += 1;
@@ -631,6 +554,7 @@ impl Newton {
             f0: &self.f_j,
             work: &self.jvp_work,
             fd_evals: &self.fd_evals,
+            use_jvp: self.use_jvp,
         };
         let solver = self
             .solver
@@ -663,6 +587,7 @@ impl Newton {
             f0: &self.f_j,
             work: &self.jvp_work,
             fd_evals: &self.fd_evals,
+            use_jvp: self.use_jvp,
         };
         let solver = self
             .solver
