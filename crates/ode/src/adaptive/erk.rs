@@ -244,31 +244,92 @@ impl EmbeddedRk {
             self.k0_valid = true;
         }
         let s = self.tableau.stages();
-        let c = self.tableau.c();
-        for i in 1..s {
-            let last_fsal = self.fsal && i == s - 1;
-            let (done, rest) = self.k.split_at_mut(i * n);
-            let target: &mut [f64] = if last_fsal {
-                &mut self.y1
-            } else {
-                &mut self.stage
-            };
-            combine(target, Some(y), done, &self.rows[i], dt);
-            sys.rhs(t + c[i] * dt, target, &mut rest[..n]);
-            evals += 1;
-        }
-        if !self.fsal {
-            self.y1.copy_from_slice(y);
-            for &(i, bi) in &self.weights {
-                let h = dt * bi;
-                for (yv, kv) in self.y1.iter_mut().zip(&self.k[i * n..(i + 1) * n]) {
-                    *yv += h * kv;
+        if !self.fixed_kernel(sys, t, dt, y) {
+            let c = self.tableau.c();
+            for i in 1..s {
+                let last_fsal = self.fsal && i == s - 1;
+                let (done, rest) = self.k.split_at_mut(i * n);
+                let target: &mut [f64] = if last_fsal {
+                    &mut self.y1
+                } else {
+                    &mut self.stage
+                };
+                combine(target, Some(y), done, &self.rows[i], dt);
+                sys.rhs(t + c[i] * dt, target, &mut rest[..n]);
+            }
+            if !self.fsal {
+                self.y1.copy_from_slice(y);
+                for &(i, bi) in &self.weights {
+                    let h = dt * bi;
+                    for (yv, kv) in self.y1.iter_mut().zip(&self.k[i * n..(i + 1) * n]) {
+                        *yv += h * kv;
+                    }
                 }
             }
         }
+        evals += s as u64 - 1;
         self.h = dt;
         self.dense_ready = false;
         evals
+    }
+
+    /// Stages 2…s with the stage count S and dimension N known at compile
+    /// time (the FSAL pairs at n ≤ 8): every loop unrolls and the stage
+    /// derivatives stay on the stack until the step is done. Returns `false`
+    /// if (s, n) has no instantiation; the generic path then runs.
+    #[inline]
+    fn fixed_kernel<S: OdeSystem + ?Sized>(&mut self, sys: &S, t: f64, dt: f64, y: &[f64]) -> bool {
+        macro_rules! dispatch {
+            ($($st:literal),*) => {
+                match (self.tableau.stages(), self.n) {
+                    $(
+                        ($st, 1) => self.kernel::<S, $st, 1>(sys, t, dt, y),
+                        ($st, 2) => self.kernel::<S, $st, 2>(sys, t, dt, y),
+                        ($st, 3) => self.kernel::<S, $st, 3>(sys, t, dt, y),
+                        ($st, 4) => self.kernel::<S, $st, 4>(sys, t, dt, y),
+                        ($st, 5) => self.kernel::<S, $st, 5>(sys, t, dt, y),
+                        ($st, 6) => self.kernel::<S, $st, 6>(sys, t, dt, y),
+                    )*
+                    _ => return false,
+                }
+            };
+        }
+        if !self.fsal {
+            return false;
+        }
+        dispatch!(4, 7, 13);
+        true
+    }
+
+    fn kernel<S: OdeSystem + ?Sized, const ST: usize, const N: usize>(
+        &mut self,
+        sys: &S,
+        t: f64,
+        dt: f64,
+        y: &[f64],
+    ) {
+        let a = self.tableau.a_flat();
+        let c = self.tableau.c();
+        let mut k = [[0.0; N]; ST];
+        k[0].copy_from_slice(&self.k[..N]);
+        let mut y0 = [0.0; N];
+        y0.copy_from_slice(&y[..N]);
+        for i in 1..ST {
+            let mut acc = y0;
+            for j in 0..i {
+                let h = dt * a[i * ST + j];
+                for m in 0..N {
+                    acc[m] += h * k[j][m];
+                }
+            }
+            sys.rhs(t + c[i] * dt, &acc, &mut k[i]);
+            if i == ST - 1 {
+                self.y1[..N].copy_from_slice(&acc);
+            }
+        }
+        for (i, ki) in k.iter().enumerate().skip(1) {
+            self.k[i * N..(i + 1) * N].copy_from_slice(ki);
+        }
     }
 
     /// Weighted RMS norm of the error estimate; ∞ if yₙ₊₁ is not finite (a
