@@ -8,7 +8,9 @@
 //! stack vectors). Before timing, a table of achieved error (max-norm at t1,
 //! against the exact Kepler solution or a DOP853 reference at 1e-14 from
 //! the peer crate) and RHS evaluations is printed; the times are criterion's.
-//! Cases are named `problem/method/side/tolerance-or-steps`.
+//! Cases are named `problem/method/side/tolerance-or-steps`, side = `ours`,
+//! `hand_loop` (the floor: the same algorithm written out for one fixed
+//! dimension) or `ode_solvers`.
 
 use std::hint::black_box;
 use std::time::Duration;
@@ -111,11 +113,130 @@ fn ours_rk4<P: OdeSystem>(
     (s.y_end, s.stats.work.rhs_evals)
 }
 
+/// The floor: Dormand–Prince 5(4) written out for one fixed dimension, with
+/// the same error norm, PI controller (β = 0.04), FSAL reuse and a given
+/// first step, and none of the library's generality (no events, dense
+/// output, checks or statistics beyond the evaluation count).
+fn hand_dopri5<P: OdeSystem, const N: usize>(
+    p: &P,
+    t1: f64,
+    y0: &[f64],
+    tol: f64,
+    h0: f64,
+) -> (Vec<f64>, u64) {
+    let tab = ode::adaptive::dopri5();
+    let mut a = [[0.0; 7]; 7];
+    for (i, row) in a.iter_mut().enumerate() {
+        for (j, v) in row.iter_mut().enumerate() {
+            *v = tab.a(i, j);
+        }
+    }
+    let c: [f64; 7] = tab.c().try_into().unwrap();
+    let (bh, _) = tab.embedded().unwrap();
+    let mut d = [0.0; 7];
+    for j in 0..7 {
+        d[j] = tab.b()[j] - bh[j];
+    }
+    let mut y = [0.0; N];
+    y.copy_from_slice(y0);
+    let mut k = [[0.0; N]; 7];
+    p.rhs(0.0, &y, &mut k[0]);
+    let mut evals = 1;
+    let (mut t, mut h, mut err_prev, mut rejected) = (0.0, h0, 1e-4f64, false);
+    let alpha = 0.2 - 0.75 * 0.04;
+    while t < t1 {
+        let last = t + 1.01 * h >= t1;
+        if last {
+            h = t1 - t;
+        }
+        let mut yn = y;
+        for i in 1..7 {
+            let mut acc = y;
+            for j in 0..i {
+                for m in 0..N {
+                    acc[m] += h * a[i][j] * k[j][m];
+                }
+            }
+            p.rhs(t + c[i] * h, &acc, &mut k[i]);
+            yn = acc;
+        }
+        evals += 6;
+        let mut s = 0.0;
+        for m in 0..N {
+            let e: f64 = (0..7).map(|j| d[j] * k[j][m]).sum::<f64>() * h;
+            let sc = tol + tol * y[m].abs().max(yn[m].abs());
+            s += (e / sc) * (e / sc);
+        }
+        let err = (s / N as f64).sqrt();
+        if err <= 1.0 {
+            let mut f = (0.9 * err.max(1e-300).powf(-alpha) * err_prev.powf(0.04)).clamp(0.2, 10.0);
+            if rejected {
+                f = f.min(1.0);
+            }
+            err_prev = err.max(1e-4);
+            rejected = false;
+            t = if last { t1 } else { t + h };
+            y = yn;
+            k[0] = k[6];
+            h *= f;
+        } else {
+            h *= (0.9 * err.powf(-0.2)).clamp(0.2, 1.0);
+            rejected = true;
+        }
+    }
+    (y.to_vec(), evals)
+}
+
 fn err(y: &[f64], r: &[f64]) -> f64 {
     y.iter()
         .zip(r)
         .map(|(a, b)| (a - b).abs())
         .fold(0.0, f64::max)
+}
+
+/// The first step our solver picks (Hairer's algorithm), handed to the
+/// hand-written loop so both take the same step sequence.
+fn first_step<P: OdeSystem>(p: &P, t1: f64, y0: &[f64], tol: f64) -> f64 {
+    let n = y0.len();
+    let tol_ = Tolerances::new(tol, tol, n).unwrap();
+    let mut f0 = vec![0.0; n];
+    p.rhs(0.0, y0, &mut f0);
+    let mut work = vec![0.0; 2 * n];
+    ode::adaptive::initial_step(p, 0.0, y0, &f0, 5, &tol_, &mut work).min(t1)
+}
+
+/// The floor for RK4: the classical step written out for one dimension.
+fn hand_rk4<P: OdeSystem, const N: usize>(
+    p: &P,
+    t1: f64,
+    y0: &[f64],
+    steps: usize,
+) -> (Vec<f64>, u64) {
+    let h = t1 / steps as f64;
+    let mut y = [0.0; N];
+    y.copy_from_slice(y0);
+    let (mut k1, mut k2, mut k3, mut k4) = ([0.0; N], [0.0; N], [0.0; N], [0.0; N]);
+    for s in 0..steps {
+        let t = s as f64 * h;
+        p.rhs(t, &y, &mut k1);
+        let mut st = y;
+        for m in 0..N {
+            st[m] = y[m] + 0.5 * h * k1[m];
+        }
+        p.rhs(t + 0.5 * h, &st, &mut k2);
+        for m in 0..N {
+            st[m] = y[m] + 0.5 * h * k2[m];
+        }
+        p.rhs(t + 0.5 * h, &st, &mut k3);
+        for m in 0..N {
+            st[m] = y[m] + h * k3[m];
+        }
+        p.rhs(t + h, &st, &mut k4);
+        for m in 0..N {
+            y[m] += h / 6.0 * (k1[m] + 2.0 * k2[m] + 2.0 * k3[m] + k4[m]);
+        }
+    }
+    (y.to_vec(), 4 * steps as u64)
 }
 
 const TOLS: [f64; 4] = [1e-3, 1e-6, 1e-8, 1e-10];
@@ -127,6 +248,13 @@ fn run<P: Problem, const N: usize>(c: &mut Criterion, case: &Case<P>) {
     let mut rk4 = ExplicitRk::rk4(N);
     for tol in TOLS {
         let (yo, eo) = ours_dopri5(&mut ours, p, t1, &y0, tol);
+        let (yh, eh) = hand_dopri5::<P, N>(p, t1, &y0, tol, first_step(p, t1, &y0, tol));
+        println!(
+            "TABLE {:<12} dopri5 tol {tol:>7.0e}  hand-written loop err {:>9.2e} rhs {:>6}",
+            case.name,
+            err(&yh, &case.reference),
+            eh
+        );
         let (yp, ep) = peer_dopri5::<P, N>(p, t1, &y0, tol);
         println!(
             "TABLE {:<12} dopri5 tol {tol:>7.0e}  ours err {:>9.2e} rhs {:>6}  ode_solvers err {:>9.2e} rhs {:>6}",
@@ -139,6 +267,13 @@ fn run<P: Problem, const N: usize>(c: &mut Criterion, case: &Case<P>) {
     }
     for steps in STEPS {
         let (yo, eo) = ours_rk4(&mut rk4, p, t1, &y0, steps);
+        let (yh, eh) = hand_rk4::<P, N>(p, t1, &y0, steps);
+        println!(
+            "TABLE {:<12} rk4 steps {steps:>5}  hand-written loop err {:>9.2e} rhs {:>6}",
+            case.name,
+            err(&yh, &case.reference),
+            eh
+        );
         let (yp, ep) = peer_rk4::<P, N>(p, t1, &y0, steps);
         println!(
             "TABLE {:<12} rk4 steps {steps:>5}  ours err {:>9.2e} rhs {:>6}  ode_solvers err {:>9.2e} rhs {:>6}",
@@ -154,6 +289,10 @@ fn run<P: Problem, const N: usize>(c: &mut Criterion, case: &Case<P>) {
         g.bench_function(format!("dopri5/ours/{tol:e}"), |b| {
             b.iter(|| ours_dopri5(&mut ours, black_box(p), t1, black_box(&y0), tol))
         });
+        let h0 = first_step(p, t1, &y0, tol);
+        g.bench_function(format!("dopri5/hand_loop/{tol:e}"), |b| {
+            b.iter(|| hand_dopri5::<P, N>(black_box(p), t1, black_box(&y0), tol, h0))
+        });
         g.bench_function(format!("dopri5/ode_solvers/{tol:e}"), |b| {
             b.iter(|| peer_dopri5::<P, N>(black_box(p), t1, black_box(&y0), tol))
         });
@@ -161,6 +300,9 @@ fn run<P: Problem, const N: usize>(c: &mut Criterion, case: &Case<P>) {
     for steps in STEPS {
         g.bench_function(format!("rk4/ours/{steps}"), |b| {
             b.iter(|| ours_rk4(&mut rk4, black_box(p), t1, black_box(&y0), steps))
+        });
+        g.bench_function(format!("rk4/hand_loop/{steps}"), |b| {
+            b.iter(|| hand_rk4::<P, N>(black_box(p), t1, black_box(&y0), steps))
         });
         g.bench_function(format!("rk4/ode_solvers/{steps}"), |b| {
             b.iter(|| peer_rk4::<P, N>(black_box(p), t1, black_box(&y0), steps))

@@ -274,7 +274,7 @@ impl EmbeddedRk {
     }
 
     /// Stages 2…s with the stage count S and dimension N known at compile
-    /// time (the FSAL pairs at n ≤ 8): every loop unrolls and the stage
+    /// time (the FSAL pairs at n ≤ 6): every loop unrolls and the stage
     /// derivatives stay on the stack until the step is done. Returns `false`
     /// if (s, n) has no instantiation; the generic path then runs.
     #[inline]
