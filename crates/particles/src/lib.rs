@@ -1,1 +1,35 @@
-//! placeholder
+//! # particles: F = ma particle systems on the `ode` steppers
+//!
+//! The lecture's slides "Particle" to "Friction" as a library: particles in
+//! structure-of-arrays storage with only the attributes a scene uses;
+//! dynamic and kinematic ("infinite mass") particles; forces composed as
+//! tuples ([`Force`]); colliders and the lecture's collision response with
+//! restitution and static/kinetic friction ([`respond`]); sphere–sphere
+//! contacts with a hashed-grid broadphase ([`BallContacts`]); JSON scenes
+//! ([`scene`]); runs that record invariants ([`run`]); and pictures
+//! ([`render`]).
+//!
+//! A [`ParticleSystem`] is an [`ode::mechanical::MechanicalSystem`]; the
+//! scene chooses the integrator by id and Δt.
+#![warn(missing_docs)]
+
+pub mod collide;
+pub mod error;
+pub mod force;
+pub mod mech;
+pub mod path;
+pub mod run;
+pub mod store;
+pub mod system;
+pub mod v3;
+
+pub use collide::{
+    BallContacts, Collider, ContactStats, HashGrid, Material, Shape, Side, respond, two_body,
+};
+
+pub use error::ParticleError;
+pub use force::{Drag, Energy, Field, Force, Gravity, Magnets, Pairwise, Spring, Springs, Wind};
+pub use path::Path;
+pub use run::{MechanicalStepper, RunReport, Simulation, integrator_ids};
+pub use store::Particles;
+pub use system::{Invariants, ParticleSystem};

@@ -1,0 +1,234 @@
+//! Running a particle system with an integrator chosen by id and Δt, and
+//! recording its invariants over time (energies, momentum, penetration).
+
+use ode::mechanical::{FirstOrder, MechanicalSystem, VelocityHook};
+use ode::{Catalog, DynStepper, OdeError, StepStats};
+use serde::Serialize;
+
+use crate::error::ParticleError;
+use crate::force::Force;
+use crate::system::{Invariants, ParticleSystem};
+
+/// A stepper for mechanical systems x'' = M⁻¹F (the Newmark family). It
+/// advances (x, v) from t to t + Δt in place, keeps kinematic degrees of
+/// freedom on their path ([`MechanicalSystem::prescribe`]) and calls the
+/// system's velocity hooks where its scheme has them.
+pub trait MechanicalStepper {
+    /// Stable id (e.g. `symplectic_euler`, `lecture_newmark`).
+    fn id(&self) -> &str;
+    /// One step.
+    fn step(
+        &mut self,
+        sys: &dyn MechanicalSystem,
+        t: f64,
+        dt: f64,
+        x: &mut [f64],
+        v: &mut [f64],
+    ) -> Result<StepStats, OdeError>;
+}
+
+enum Driver {
+    First(DynStepper),
+    Mechanical(Box<dyn MechanicalStepper>),
+}
+
+/// Ids of every integrator a scene may name: the first-order catalog's and
+/// the mechanical steppers'.
+pub fn integrator_ids() -> Vec<String> {
+    let mut ids: Vec<String> = Catalog::standard().ids().map(str::to_string).collect();
+    ids.extend(crate::mech::ids().iter().map(|s| s.to_string()));
+    ids
+}
+
+fn build_driver(id: &str, dof: usize) -> Result<Driver, ParticleError> {
+    if let Some(m) = crate::mech::build(id, dof)? {
+        return Ok(Driver::Mechanical(m));
+    }
+    match Catalog::standard().build(id, 2 * dof) {
+        Ok(s) => Ok(Driver::First(s)),
+        Err(OdeError::UnknownMethod { .. }) => Err(ParticleError::UnknownIntegrator {
+            id: id.to_string(),
+            known: integrator_ids().join(", "),
+        }),
+        Err(e) => Err(e.into()),
+    }
+}
+
+/// Summary of a run: the integrator, the work done and the invariants over
+/// time.
+#[derive(Debug, Clone, Serialize)]
+pub struct RunReport {
+    /// Integrator id.
+    pub integrator: String,
+    /// Step size (s).
+    pub dt: f64,
+    /// Steps taken.
+    pub steps: u64,
+    /// Summed step statistics.
+    pub stats: StepStats,
+    /// Invariants at t₀ and every `sample_every` steps, and at the end.
+    pub samples: Vec<Invariants>,
+}
+
+/// A particle system with its state and integrator.
+///
+/// First-order ids (any in `ode::Catalog::standard()`) step y = (x, v)
+/// through [`FirstOrder`]; after each step the kinematic particles are put
+/// on their paths and the collision hook (end of step) runs. Mechanical ids
+/// call the system's hooks themselves.
+///
+/// ```
+/// use particles::{Gravity, ParticleSystem, Particles, Simulation};
+/// let mut p = Particles::new();
+/// p.push_dynamic(1.0, [0.0; 3], [1.0, 0.0, 0.0]);
+/// let sys = ParticleSystem::new(p, (Gravity::new([0.0, -9.8, 0.0]),));
+/// let mut sim = Simulation::new(sys, "rk4", 0.01).unwrap();
+/// let report = sim.run(1.0, 10, |_, _, _| {}).unwrap();
+/// assert_eq!(report.steps, 100);
+/// assert!((sim.x()[1] + 4.9).abs() < 1e-10); // rk4 is exact on a parabola
+/// ```
+pub struct Simulation<F: Force + 'static> {
+    sys: FirstOrder<ParticleSystem<F>>,
+    driver: Driver,
+    id: String,
+    dt: f64,
+    t: f64,
+    y: Vec<f64>,
+    steps: u64,
+    stats: StepStats,
+}
+
+impl<F: Force + 'static> Simulation<F> {
+    /// Set up `sys` at its initial state with the integrator `id` and step `dt`.
+    pub fn new(sys: ParticleSystem<F>, id: &str, dt: f64) -> Result<Self, ParticleError> {
+        let driver = build_driver(id, sys.dof())?;
+        Self::with_driver(sys, driver, id, dt)
+    }
+
+    /// Set up with a caller-supplied mechanical stepper.
+    pub fn with_stepper(
+        sys: ParticleSystem<F>,
+        stepper: Box<dyn MechanicalStepper>,
+        dt: f64,
+    ) -> Result<Self, ParticleError> {
+        let id = stepper.id().to_string();
+        Self::with_driver(sys, Driver::Mechanical(stepper), &id, dt)
+    }
+
+    fn with_driver(
+        sys: ParticleSystem<F>,
+        driver: Driver,
+        id: &str,
+        dt: f64,
+    ) -> Result<Self, ParticleError> {
+        ode::error::check_dt(dt)?;
+        let n = sys.dof();
+        let mut y = Vec::with_capacity(2 * n);
+        y.extend_from_slice(sys.particles().x0());
+        y.extend_from_slice(sys.particles().v0());
+        let (x, v) = y.split_at_mut(n);
+        sys.prescribe(0.0, x, v);
+        Ok(Simulation {
+            sys: FirstOrder(sys),
+            driver,
+            id: id.to_string(),
+            dt,
+            t: 0.0,
+            y,
+            steps: 0,
+            stats: StepStats::default(),
+        })
+    }
+
+    /// The system.
+    pub fn system(&self) -> &ParticleSystem<F> {
+        &self.sys.0
+    }
+
+    /// Current time.
+    pub fn t(&self) -> f64 {
+        self.t
+    }
+
+    /// Current positions (flattened).
+    pub fn x(&self) -> &[f64] {
+        &self.y[..self.sys.0.dof()]
+    }
+
+    /// Current velocities (flattened).
+    pub fn v(&self) -> &[f64] {
+        &self.y[self.sys.0.dof()..]
+    }
+
+    /// Mutable positions and velocities (to set a custom initial state).
+    pub fn state_mut(&mut self) -> (&mut [f64], &mut [f64]) {
+        let n = self.sys.0.dof();
+        self.y.split_at_mut(n)
+    }
+
+    /// Invariants of the current state.
+    pub fn invariants(&self) -> Invariants {
+        self.sys.0.invariants(self.t, self.x(), self.v())
+    }
+
+    /// One step of size Δt.
+    pub fn step(&mut self) -> Result<StepStats, ParticleError> {
+        let (t, dt) = (self.t, self.dt);
+        let n = self.sys.0.dof();
+        self.sys.0.clear_depth();
+        let stats = match &mut self.driver {
+            Driver::First(s) => {
+                let st = s.step(&self.sys, t, dt, &mut self.y)?;
+                let (x, v) = self.y.split_at_mut(n);
+                self.sys.0.prescribe(t + dt, x, v);
+                self.sys
+                    .0
+                    .modify_velocity(VelocityHook::EndOfStep, t + dt, x, v);
+                st
+            }
+            Driver::Mechanical(s) => {
+                let (x, v) = self.y.split_at_mut(n);
+                s.step(&self.sys.0, t, dt, x, v)?
+            }
+        };
+        self.steps += 1;
+        self.stats += stats;
+        // Count steps rather than accumulate t += dt (no round-off drift).
+        self.t = self.steps as f64 * dt;
+        if let Some(k) = self.y.iter().position(|c| !c.is_finite()) {
+            return Err(ParticleError::NonFinite {
+                t: self.t,
+                particle: (k % n) / 3,
+            });
+        }
+        Ok(stats)
+    }
+
+    /// Step until t ≥ `t_end` (whole steps of Δt), sampling invariants at the
+    /// start, every `sample_every` steps (≥ 1) and at the end; `observe(t, x,
+    /// v)` is called after every step (for frames).
+    pub fn run(
+        &mut self,
+        t_end: f64,
+        sample_every: usize,
+        mut observe: impl FnMut(f64, &[f64], &[f64]),
+    ) -> Result<RunReport, ParticleError> {
+        let every = sample_every.max(1) as u64;
+        let mut samples = vec![self.invariants()];
+        let n_steps = ((t_end - self.t) / self.dt - 1e-9).ceil().max(0.0) as u64;
+        for k in 1..=n_steps {
+            self.step()?;
+            observe(self.t, self.x(), self.v());
+            if k % every == 0 || k == n_steps {
+                samples.push(self.invariants());
+            }
+        }
+        Ok(RunReport {
+            integrator: self.id.clone(),
+            dt: self.dt,
+            steps: self.steps,
+            stats: self.stats,
+            samples,
+        })
+    }
+}
