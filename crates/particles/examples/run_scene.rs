@@ -18,7 +18,11 @@ fn main() {
                 out.report.steps,
                 out.report.integrator,
                 last.total,
-                out.report.samples.iter().map(|s| s.penetration).fold(0.0, f64::max)
+                out.report
+                    .samples
+                    .iter()
+                    .map(|s| s.penetration)
+                    .fold(0.0, f64::max)
             );
             for f in out.files {
                 println!("  wrote {f}");

@@ -16,7 +16,6 @@
 pub mod collide;
 pub mod error;
 pub mod force;
-pub mod mech;
 pub mod output;
 pub mod path;
 pub mod render;
@@ -32,9 +31,9 @@ pub use collide::{
 
 pub use error::ParticleError;
 pub use force::{Drag, Energy, Field, Force, Gravity, Magnets, Pairwise, Spring, Springs, Wind};
+pub use output::{SceneOutput, run_scene};
 pub use path::Path;
-pub use run::{MechanicalStepper, RunReport, Simulation, integrator_ids};
+pub use run::{RunReport, Simulation, integrator_ids};
+pub use scene::{Scene, SceneSpec};
 pub use store::Particles;
 pub use system::{Invariants, ParticleSystem};
-pub use output::{SceneOutput, run_scene};
-pub use scene::{Scene, SceneSpec};

@@ -22,7 +22,10 @@ pub struct SceneOutput {
 /// Run `scene` to its `t_end`; if `out_dir` is given, write
 /// `<name>.json` (the [`SceneOutput`]), one SVG and one PNG per requested
 /// frame time and `<name>.gif` when `gif_frames > 0`.
-pub fn run_scene(scene: &Scene, out_dir: Option<&std::path::Path>) -> Result<SceneOutput, ParticleError> {
+pub fn run_scene(
+    scene: &Scene,
+    out_dir: Option<&std::path::Path>,
+) -> Result<SceneOutput, ParticleError> {
     let spec = &scene.spec;
     let mut sim = scene.simulation()?;
     let dt = spec.dt;
@@ -43,7 +46,7 @@ pub fn run_scene(scene: &Scene, out_dir: Option<&std::path::Path>) -> Result<Sce
         if still.contains(&k) {
             stills.push(Frame { t, x: x.to_vec() });
         }
-        if k % gif_every == 0 {
+        if k.is_multiple_of(gif_every) {
             movie.push(Frame { t, x: x.to_vec() });
         }
     };

@@ -6,12 +6,15 @@
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
+use crate::collide::Shape;
 use crate::error::ParticleError;
 use crate::scene::{Scene, View};
-use crate::collide::Shape;
 use crate::v3::V3;
 
-static FONT: &[u8] = include_bytes!(concat!(env!("CARGO_MANIFEST_DIR"), "/../../assets/fonts/DejaVuSans.ttf"));
+static FONT: &[u8] = include_bytes!(concat!(
+    env!("CARGO_MANIFEST_DIR"),
+    "/../../assets/fonts/DejaVuSans.ttf"
+));
 const FONT_NAME: &str = "DejaVuSans";
 
 fn register_font() {
@@ -146,16 +149,19 @@ fn draw<DB: DrawingBackend>(
                 };
                 let a = cam.px(unproject([q[0] - big * d[0], q[1] - big * d[1]]));
                 let b = cam.px(unproject([q[0] + big * d[0], q[1] + big * d[1]]));
-                area.draw(&PathElement::new(vec![a, b], grey.stroke_width(2))).map_err(e)?;
+                area.draw(&PathElement::new(vec![a, b], grey.stroke_width(2)))
+                    .map_err(e)?;
             }
             Shape::Box { min, max } => {
                 let a = cam.px(crate::v3::add(*min, o));
                 let b = cam.px(crate::v3::add(*max, o));
-                area.draw(&Rectangle::new([a, b], grey.stroke_width(2))).map_err(e)?;
+                area.draw(&Rectangle::new([a, b], grey.stroke_width(2)))
+                    .map_err(e)?;
             }
             Shape::Sphere { center, radius } => {
                 let c0 = cam.px(crate::v3::add(*center, o));
-                area.draw(&Circle::new(c0, cam.len(*radius), grey.mix(0.5).filled())).map_err(e)?;
+                area.draw(&Circle::new(c0, cam.len(*radius), grey.mix(0.5).filled()))
+                    .map_err(e)?;
             }
             Shape::Polyhedron { .. } => {}
         }
@@ -197,7 +203,12 @@ fn render_err(path: &std::path::Path) -> impl Fn(String) -> ParticleError + '_ {
 }
 
 /// Write one frame as SVG.
-pub fn svg(scene: &Scene, frames: &[Frame], k: usize, path: &std::path::Path) -> Result<(), ParticleError> {
+pub fn svg(
+    scene: &Scene,
+    frames: &[Frame],
+    k: usize,
+    path: &std::path::Path,
+) -> Result<(), ParticleError> {
     let cam = Camera::new(scene, frames);
     let area = SVGBackend::new(path, cam.size).into_drawing_area();
     draw(&area, scene, &cam, &frames[k], true).map_err(render_err(path))?;
@@ -205,7 +216,12 @@ pub fn svg(scene: &Scene, frames: &[Frame], k: usize, path: &std::path::Path) ->
 }
 
 /// Write one frame as PNG.
-pub fn png(scene: &Scene, frames: &[Frame], k: usize, path: &std::path::Path) -> Result<(), ParticleError> {
+pub fn png(
+    scene: &Scene,
+    frames: &[Frame],
+    k: usize,
+    path: &std::path::Path,
+) -> Result<(), ParticleError> {
     register_font();
     let cam = Camera::new(scene, frames);
     let area = BitMapBackend::new(path, cam.size).into_drawing_area();
@@ -214,7 +230,12 @@ pub fn png(scene: &Scene, frames: &[Frame], k: usize, path: &std::path::Path) ->
 }
 
 /// Write all frames as an animated GIF with `delay_ms` per frame.
-pub fn gif(scene: &Scene, frames: &[Frame], delay_ms: u32, path: &std::path::Path) -> Result<(), ParticleError> {
+pub fn gif(
+    scene: &Scene,
+    frames: &[Frame],
+    delay_ms: u32,
+    path: &std::path::Path,
+) -> Result<(), ParticleError> {
     register_font();
     let cam = Camera::new(scene, frames);
     let area = BitMapBackend::gif(path, cam.size, delay_ms)
@@ -222,7 +243,8 @@ pub fn gif(scene: &Scene, frames: &[Frame], delay_ms: u32, path: &std::path::Pat
         .into_drawing_area();
     for f in frames {
         draw(&area, scene, &cam, f, true).map_err(render_err(path))?;
-        area.present().map_err(|e| render_err(path)(e.to_string()))?;
+        area.present()
+            .map_err(|e| render_err(path)(e.to_string()))?;
     }
     Ok(())
 }

@@ -1,7 +1,7 @@
 //! Running a particle system with an integrator chosen by id and Δt, and
 //! recording its invariants over time (energies, momentum, penetration).
 
-use ode::mechanical::{FirstOrder, MechanicalSystem, VelocityHook};
+use ode::mechanical::{DynMechStepper, FirstOrder, MechanicalSystem, VelocityHook};
 use ode::{Catalog, DynStepper, OdeError, StepStats};
 use serde::Serialize;
 
@@ -9,40 +9,22 @@ use crate::error::ParticleError;
 use crate::force::Force;
 use crate::system::{Invariants, ParticleSystem};
 
-/// A stepper for mechanical systems x'' = M⁻¹F (the Newmark family). It
-/// advances (x, v) from t to t + Δt in place, keeps kinematic degrees of
-/// freedom on their path ([`MechanicalSystem::prescribe`]) and calls the
-/// system's velocity hooks where its scheme has them.
-pub trait MechanicalStepper {
-    /// Stable id (e.g. `symplectic_euler`, `lecture_newmark`).
-    fn id(&self) -> &str;
-    /// One step.
-    fn step(
-        &mut self,
-        sys: &dyn MechanicalSystem,
-        t: f64,
-        dt: f64,
-        x: &mut [f64],
-        v: &mut [f64],
-    ) -> Result<StepStats, OdeError>;
-}
-
 enum Driver {
     First(DynStepper),
-    Mechanical(Box<dyn MechanicalStepper>),
+    Mechanical(DynMechStepper),
 }
 
 /// Ids of every integrator a scene may name: the first-order catalog's and
 /// the mechanical steppers'.
 pub fn integrator_ids() -> Vec<String> {
     let mut ids: Vec<String> = Catalog::standard().ids().map(str::to_string).collect();
-    ids.extend(crate::mech::ids().iter().map(|s| s.to_string()));
+    ids.extend(ode::mechanical::catalog().iter().map(|e| e.id.to_string()));
     ids
 }
 
 fn build_driver(id: &str, dof: usize) -> Result<Driver, ParticleError> {
-    if let Some(m) = crate::mech::build(id, dof)? {
-        return Ok(Driver::Mechanical(m));
+    if let Some(e) = ode::mechanical::catalog().iter().find(|e| e.id == id) {
+        return Ok(Driver::Mechanical((e.build)(dof)?));
     }
     match Catalog::standard().build(id, 2 * dof) {
         Ok(s) => Ok(Driver::First(s)),
@@ -108,7 +90,7 @@ impl<F: Force + 'static> Simulation<F> {
     /// Set up with a caller-supplied mechanical stepper.
     pub fn with_stepper(
         sys: ParticleSystem<F>,
-        stepper: Box<dyn MechanicalStepper>,
+        stepper: DynMechStepper,
         dt: f64,
     ) -> Result<Self, ParticleError> {
         let id = stepper.id().to_string();
@@ -188,7 +170,7 @@ impl<F: Force + 'static> Simulation<F> {
             }
             Driver::Mechanical(s) => {
                 let (x, v) = self.y.split_at_mut(n);
-                s.step(&self.sys.0, t, dt, x, v)?
+                s.step(&self.sys.0 as &dyn MechanicalSystem, t, dt, x, v)?
             }
         };
         self.steps += 1;

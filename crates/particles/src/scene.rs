@@ -301,8 +301,17 @@ fn bad(field: String, value: impl std::fmt::Display, allowed: &'static str) -> P
     }
 }
 
-fn check(ok: bool, field: impl FnOnce() -> String, value: f64, allowed: &'static str) -> Result<(), ParticleError> {
-    if ok && value.is_finite() { Ok(()) } else { Err(bad(field(), value, allowed)) }
+fn check(
+    ok: bool,
+    field: impl FnOnce() -> String,
+    value: f64,
+    allowed: &'static str,
+) -> Result<(), ParticleError> {
+    if ok && value.is_finite() {
+        Ok(())
+    } else {
+        Err(bad(field(), value, allowed))
+    }
 }
 
 fn unit(v: V3, field: impl FnOnce() -> String) -> Result<V3, ParticleError> {
@@ -324,7 +333,12 @@ fn check_path(p: &mut Path, at: &str) -> Result<(), ParticleError> {
             ));
         }
         for k in 1..times.len() {
-            check(times[k] > times[k - 1], || format!("{at}.keyframes.times[{k}]"), times[k], "strictly increasing")?;
+            check(
+                times[k] > times[k - 1],
+                || format!("{at}.keyframes.times[{k}]"),
+                times[k],
+                "strictly increasing",
+            )?;
         }
     }
     if let Path::Circle { e1, e2, .. } = p {
@@ -337,12 +351,20 @@ fn check_path(p: &mut Path, at: &str) -> Result<(), ParticleError> {
 fn check_fields(fields: &mut [Field], at: &str) -> Result<(), ParticleError> {
     for (k, f) in fields.iter_mut().enumerate() {
         match f {
-            Field::Gust { period, .. } => {
-                check(*period > 0.0, || format!("{at}[{k}].gust.period"), *period, "> 0")?
-            }
+            Field::Gust { period, .. } => check(
+                *period > 0.0,
+                || format!("{at}[{k}].gust.period"),
+                *period,
+                "> 0",
+            )?,
             Field::Vortex { axis, core, .. } => {
                 *axis = unit(*axis, || format!("{at}[{k}].vortex.axis"))?;
-                check(*core > 0.0, || format!("{at}[{k}].vortex.core"), *core, "> 0")?;
+                check(
+                    *core > 0.0,
+                    || format!("{at}[{k}].vortex.core"),
+                    *core,
+                    "> 0",
+                )?;
             }
             Field::Uniform { .. } => {}
         }
@@ -364,10 +386,11 @@ impl Scene {
     /// Parse and validate a scene from JSON text.
     pub fn from_json(text: &str) -> Result<Scene, ParticleError> {
         let de = &mut serde_json::Deserializer::from_str(text);
-        let spec: SceneSpec = serde_path_to_error::deserialize(de).map_err(|e| ParticleError::Parse {
-            path: e.path().to_string(),
-            message: e.inner().to_string(),
-        })?;
+        let spec: SceneSpec =
+            serde_path_to_error::deserialize(de).map_err(|e| ParticleError::Parse {
+                path: e.path().to_string(),
+                message: e.inner().to_string(),
+            })?;
         Scene::from_spec(spec)
     }
 
@@ -385,8 +408,13 @@ impl Scene {
     /// Validate a spec and build its system.
     pub fn from_spec(mut spec: SceneSpec) -> Result<Scene, ParticleError> {
         check(spec.dt > 0.0, || "dt".into(), spec.dt, "> 0 and finite")?;
-        check(spec.t_end >= 0.0, || "t_end".into(), spec.t_end, ">= 0 and finite")?;
-        if !crate::run::integrator_ids().iter().any(|id| *id == spec.integrator) {
+        check(
+            spec.t_end >= 0.0,
+            || "t_end".into(),
+            spec.t_end,
+            ">= 0 and finite",
+        )?;
+        if !crate::run::integrator_ids().contains(&spec.integrator) {
             return Err(ParticleError::UnknownIntegrator {
                 id: spec.integrator.clone(),
                 known: crate::run::integrator_ids().join(", "),
@@ -402,9 +430,26 @@ impl Scene {
                 check_path(path, &format!("{at}.path"))?;
                 p.push_kinematic(path.clone())
             } else {
-                let m = ps.mass.ok_or_else(|| bad(format!("{at}.mass"), "missing", "> 0 for a dynamic particle"))?;
-                check(m > 0.0, || format!("{at}.mass"), m, "> 0 for a dynamic particle")?;
-                let x = ps.position.ok_or_else(|| bad(format!("{at}.position"), "missing", "given for a dynamic particle"))?;
+                let m = ps.mass.ok_or_else(|| {
+                    bad(
+                        format!("{at}.mass"),
+                        "missing",
+                        "> 0 for a dynamic particle",
+                    )
+                })?;
+                check(
+                    m > 0.0,
+                    || format!("{at}.mass"),
+                    m,
+                    "> 0 for a dynamic particle",
+                )?;
+                let x = ps.position.ok_or_else(|| {
+                    bad(
+                        format!("{at}.position"),
+                        "missing",
+                        "given for a dynamic particle",
+                    )
+                })?;
                 p.push_dynamic(m, x, ps.velocity)
             };
             if let Some(r) = ps.radius {
@@ -421,7 +466,12 @@ impl Scene {
         }
         for (b, l) in spec.lattices.iter().enumerate() {
             let at = format!("lattices[{b}]");
-            check(l.mass > 0.0, || format!("{at}.mass"), l.mass, "> 0 for a dynamic particle")?;
+            check(
+                l.mass > 0.0,
+                || format!("{at}.mass"),
+                l.mass,
+                "> 0 for a dynamic particle",
+            )?;
             check(l.jitter >= 0.0, || format!("{at}.jitter"), l.jitter, ">= 0")?;
             let mut rng = l.seed ^ 0x5DEE_CE66;
             for kz in 0..l.counts[2] {
@@ -448,15 +498,28 @@ impl Scene {
         let mut springs = Vec::new();
         for (c, cl) in spec.cloths.iter().enumerate() {
             let at = format!("cloths[{c}]");
-            check(cl.mass > 0.0, || format!("{at}.mass"), cl.mass, "> 0 for a dynamic particle")?;
+            check(
+                cl.mass > 0.0,
+                || format!("{at}.mass"),
+                cl.mass,
+                "> 0 for a dynamic particle",
+            )?;
             check(cl.k >= 0.0, || format!("{at}.k"), cl.k, ">= 0")?;
             check(cl.kd >= 0.0, || format!("{at}.kd"), cl.kd, ">= 0")?;
             if cl.nu < 2 || cl.nw < 2 {
-                return Err(bad(format!("{at}.nu"), format!("{}x{}", cl.nu, cl.nw), "nu >= 2 and nw >= 2"));
+                return Err(bad(
+                    format!("{at}.nu"),
+                    format!("{}x{}", cl.nu, cl.nw),
+                    "nu >= 2 and nw >= 2",
+                ));
             }
             for (k, pin) in cl.pinned.iter().enumerate() {
                 if pin[0] >= cl.nu || pin[1] >= cl.nw {
-                    return Err(bad(format!("{at}.pinned[{k}]"), format!("{pin:?}"), "a grid point [i < nu, j < nw]"));
+                    return Err(bad(
+                        format!("{at}.pinned[{k}]"),
+                        format!("{pin:?}"),
+                        "a grid point [i < nu, j < nw]",
+                    ));
                 }
             }
             let base = p.len();
@@ -477,7 +540,13 @@ impl Scene {
             let id = |i: usize, j: usize| base + j * cl.nu + i;
             let mut link = |a: usize, b: usize| {
                 let d = crate::v3::sub(crate::v3::get(p.x0(), a), crate::v3::get(p.x0(), b));
-                springs.push(Spring { a, b, k: cl.k, kd: cl.kd, rest: norm(d) });
+                springs.push(Spring {
+                    a,
+                    b,
+                    k: cl.k,
+                    kd: cl.kd,
+                    rest: norm(d),
+                });
             };
             for j in 0..cl.nw {
                 for i in 0..cl.nu {
@@ -507,11 +576,25 @@ impl Scene {
                 }
             }
             if s.a == s.b {
-                return Err(bad(format!("forces.springs[{k}].b"), s.b, "a particle other than `a`"));
+                return Err(bad(
+                    format!("forces.springs[{k}].b"),
+                    s.b,
+                    "a particle other than `a`",
+                ));
             }
             check(s.k >= 0.0, || format!("forces.springs[{k}].k"), s.k, ">= 0")?;
-            check(s.kd >= 0.0, || format!("forces.springs[{k}].kd"), s.kd, ">= 0")?;
-            check(s.rest >= 0.0, || format!("forces.springs[{k}].rest"), s.rest, ">= 0")?;
+            check(
+                s.kd >= 0.0,
+                || format!("forces.springs[{k}].kd"),
+                s.kd,
+                ">= 0",
+            )?;
+            check(
+                s.rest >= 0.0,
+                || format!("forces.springs[{k}].rest"),
+                s.rest,
+                ">= 0",
+            )?;
         }
         springs.extend_from_slice(&f.springs);
         if let Some(g) = f.gravity {
@@ -528,38 +611,91 @@ impl Scene {
         }
         if let Some(m) = &f.magnets {
             check(true, || "forces.magnets.mu".into(), m.mu, "finite")?;
-            check(m.softening > 0.0, || "forces.magnets.softening".into(), m.softening, "> 0")?;
+            check(
+                m.softening > 0.0,
+                || "forces.magnets.softening".into(),
+                m.softening,
+                "> 0",
+            )?;
         }
         if let Some(fl) = &f.flock {
-            check(fl.repulsion_length > 0.0, || "forces.flock.repulsion_length".into(), fl.repulsion_length, "> 0")?;
-            check(fl.attraction_length > 0.0, || "forces.flock.attraction_length".into(), fl.attraction_length, "> 0")?;
-            check(fl.cutoff > 0.0, || "forces.flock.cutoff".into(), fl.cutoff, "> 0")?;
+            check(
+                fl.repulsion_length > 0.0,
+                || "forces.flock.repulsion_length".into(),
+                fl.repulsion_length,
+                "> 0",
+            )?;
+            check(
+                fl.attraction_length > 0.0,
+                || "forces.flock.attraction_length".into(),
+                fl.attraction_length,
+                "> 0",
+            )?;
+            check(
+                fl.cutoff > 0.0,
+                || "forces.flock.cutoff".into(),
+                fl.cutoff,
+                "> 0",
+            )?;
         }
         let forces: SceneForces = (
             f.gravity.map(Gravity::new),
             f.wind.clone().map(|fields| Wind { fields }),
             f.drag.clone().map(|d| Drag { k: d.k, air: d.air }),
-            f.magnets.as_ref().map(|m| Magnets::new(&p, m.mu, m.softening)),
+            f.magnets
+                .as_ref()
+                .map(|m| Magnets::new(&p, m.mu, m.softening)),
             (!springs.is_empty()).then_some(Springs(springs)),
             f.flock,
         );
         let mut colliders = Vec::new();
         for (k, c) in spec.colliders.iter_mut().enumerate() {
             let at = format!("colliders[{k}]");
-            check((0.0..=1.0).contains(&c.restitution), || format!("{at}.restitution"), c.restitution, "in [0, 1]")?;
-            check(c.static_friction >= 0.0, || format!("{at}.static_friction"), c.static_friction, ">= 0")?;
-            check(c.kinetic_friction >= 0.0, || format!("{at}.kinetic_friction"), c.kinetic_friction, ">= 0")?;
+            check(
+                (0.0..=1.0).contains(&c.restitution),
+                || format!("{at}.restitution"),
+                c.restitution,
+                "in [0, 1]",
+            )?;
+            check(
+                c.static_friction >= 0.0,
+                || format!("{at}.static_friction"),
+                c.static_friction,
+                ">= 0",
+            )?;
+            check(
+                c.kinetic_friction >= 0.0,
+                || format!("{at}.kinetic_friction"),
+                c.kinetic_friction,
+                ">= 0",
+            )?;
             match &mut c.shape {
-                Shape::Plane { normal, .. } => *normal = unit(*normal, || format!("{at}.shape.plane.normal"))?,
-                Shape::Sphere { radius, .. } => check(*radius > 0.0, || format!("{at}.shape.sphere.radius"), *radius, "> 0")?,
+                Shape::Plane { normal, .. } => {
+                    *normal = unit(*normal, || format!("{at}.shape.plane.normal"))?
+                }
+                Shape::Sphere { radius, .. } => check(
+                    *radius > 0.0,
+                    || format!("{at}.shape.sphere.radius"),
+                    *radius,
+                    "> 0",
+                )?,
                 Shape::Box { min, max } => {
                     for d in 0..3 {
-                        check(max[d] > min[d], || format!("{at}.shape.box.max[{d}]"), max[d], "> min on every axis")?;
+                        check(
+                            max[d] > min[d],
+                            || format!("{at}.shape.box.max[{d}]"),
+                            max[d],
+                            "> min on every axis",
+                        )?;
                     }
                 }
                 Shape::Polyhedron { planes } => {
                     if planes.is_empty() {
-                        return Err(bad(format!("{at}.shape.polyhedron.planes"), "[]", "at least one plane"));
+                        return Err(bad(
+                            format!("{at}.shape.polyhedron.planes"),
+                            "[]",
+                            "at least one plane",
+                        ));
                     }
                     for (j, (_, n)) in planes.iter_mut().enumerate() {
                         *n = unit(*n, || format!("{at}.shape.polyhedron.planes[{j}][1]"))?;
@@ -585,7 +721,12 @@ impl Scene {
             system = system.with_collider(c);
         }
         if let Some(b) = &spec.ball_contacts {
-            check((0.0..=1.0).contains(&b.restitution), || "ball_contacts.restitution".into(), b.restitution, "in [0, 1]")?;
+            check(
+                (0.0..=1.0).contains(&b.restitution),
+                || "ball_contacts.restitution".into(),
+                b.restitution,
+                "in [0, 1]",
+            )?;
             system = system.with_ball_contacts(b.restitution);
         }
         Ok(Scene { spec, system })

@@ -204,8 +204,20 @@ impl<F: Force> MechanicalSystem for ParticleSystem<F> {
         out.fill(0.0);
         self.forces.add_dv(&self.particles, t, x, v, dv, out)
     }
+    fn force_dv_diagonal(&self, t: f64, x: &[f64], v: &[f64], out: &mut [f64]) -> bool {
+        out.fill(0.0);
+        self.forces.add_dv_diagonal(&self.particles, t, x, v, out)
+    }
+    fn linear_in_v(&self) -> bool {
+        self.forces.linear_in_v()
+    }
     fn modify_velocity(&self, hook: VelocityHook, t: f64, x: &mut [f64], v: &mut [f64]) {
-        let _ = hook;
+        // At the end of a step put kinematic particles on their paths before
+        // they take part in contacts (steppers prescribe after the hook).
+        // At the half step x is still xₙ, so the paths are left alone.
+        if hook == VelocityHook::EndOfStep {
+            self.particles.prescribe(t, x, v);
+        }
         let d = self.collide(t, x, v);
         self.last_depth.set(self.last_depth.get().max(d));
     }

@@ -90,7 +90,25 @@ impl Force for Drag {
         }
         true
     }
+    fn add_dv_diagonal(
+        &self,
+        p: &Particles,
+        _t: f64,
+        _x: &[f64],
+        _v: &[f64],
+        out: &mut [f64],
+    ) -> bool {
+        for (o, &w) in out.chunks_exact_mut(3).zip(p.inv_mass()) {
+            if w > 0.0 {
+                o.iter_mut().for_each(|c| *c -= self.k);
+            }
+        }
+        true
+    }
     fn velocity_dependent(&self) -> bool {
         self.k != 0.0
+    }
+    fn linear_in_v(&self) -> bool {
+        true
     }
 }

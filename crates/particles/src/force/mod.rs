@@ -94,9 +94,29 @@ pub trait Force {
         !self.velocity_dependent()
     }
 
+    /// Add diag(∂F/∂v) into `out` (the Jacobi preconditioner of the
+    /// implicit velocity solves); `false` if this force cannot.
+    fn add_dv_diagonal(
+        &self,
+        p: &Particles,
+        t: f64,
+        x: &[f64],
+        v: &[f64],
+        out: &mut [f64],
+    ) -> bool {
+        let _ = (p, t, x, v, out);
+        !self.velocity_dependent()
+    }
+
     /// `true` if F depends on v (drag, damped springs).
     fn velocity_dependent(&self) -> bool {
         false
+    }
+
+    /// `true` if F is affine in v (then an implicit velocity solve is one
+    /// linear system). Velocity-independent forces are.
+    fn linear_in_v(&self) -> bool {
+        !self.velocity_dependent()
     }
 
     /// Stored energy at (t, x); non-conservative forces return zero.
@@ -149,8 +169,15 @@ impl<F: Force> Force for Option<F> {
     ) -> bool {
         self.as_ref().is_none_or(|g| g.add_dv(p, t, x, v, d, o))
     }
+    fn add_dv_diagonal(&self, p: &Particles, t: f64, x: &[f64], v: &[f64], o: &mut [f64]) -> bool {
+        self.as_ref()
+            .is_none_or(|g| g.add_dv_diagonal(p, t, x, v, o))
+    }
     fn velocity_dependent(&self) -> bool {
         self.as_ref().is_some_and(|g| g.velocity_dependent())
+    }
+    fn linear_in_v(&self) -> bool {
+        self.as_ref().is_none_or(|g| g.linear_in_v())
     }
     fn energy(&self, p: &Particles, t: f64, x: &[f64]) -> Energy {
         self.as_ref().map(|g| g.energy(p, t, x)).unwrap_or_default()
@@ -170,8 +197,14 @@ macro_rules! tuple_force {
             fn add_dv(&self, p: &Particles, t: f64, x: &[f64], v: &[f64], d: &[f64], o: &mut [f64]) -> bool {
                 true $(& self.$idx.add_dv(p, t, x, v, d, o))+
             }
+            fn add_dv_diagonal(&self, p: &Particles, t: f64, x: &[f64], v: &[f64], o: &mut [f64]) -> bool {
+                true $(& self.$idx.add_dv_diagonal(p, t, x, v, o))+
+            }
             fn velocity_dependent(&self) -> bool {
                 false $(|| self.$idx.velocity_dependent())+
+            }
+            fn linear_in_v(&self) -> bool {
+                true $(&& self.$idx.linear_in_v())+
             }
             fn energy(&self, p: &Particles, t: f64, x: &[f64]) -> Energy {
                 Energy::default() $(+ self.$idx.energy(p, t, x))+

@@ -114,8 +114,35 @@ impl Force for Springs {
         }
         true
     }
+    fn add_dv_diagonal(
+        &self,
+        _p: &Particles,
+        _t: f64,
+        x: &[f64],
+        _v: &[f64],
+        out: &mut [f64],
+    ) -> bool {
+        // ∂F_a/∂v_a = ∂F_b/∂v_b = −k_d n nᵀ: diagonal −k_d n_d².
+        for s in &self.0 {
+            if s.kd == 0.0 {
+                continue;
+            }
+            let (n, _) = unit(sub(get(x, s.a), get(x, s.b)));
+            let g = [
+                -s.kd * n[0] * n[0],
+                -s.kd * n[1] * n[1],
+                -s.kd * n[2] * n[2],
+            ];
+            add_to(out, s.a, g);
+            add_to(out, s.b, g);
+        }
+        true
+    }
     fn velocity_dependent(&self) -> bool {
         self.0.iter().any(|s| s.kd != 0.0)
+    }
+    fn linear_in_v(&self) -> bool {
+        true
     }
     fn energy(&self, _p: &Particles, _t: f64, x: &[f64]) -> Energy {
         let spring = self
