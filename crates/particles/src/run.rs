@@ -155,17 +155,22 @@ impl<F: Force + 'static> Simulation<F> {
 
     /// One step of size Δt.
     pub fn step(&mut self) -> Result<StepStats, ParticleError> {
-        let (t, dt) = (self.t, self.dt);
+        // Times are step counts × Δt (no drift from t += Δt); the step
+        // actually taken is the exact difference (Sterbenz), so a stepper's
+        // t + Δt lands on the same number the paths are evaluated at.
+        let t = self.t;
+        let t_next = (self.steps + 1) as f64 * self.dt;
+        let dt = t_next - t;
         let n = self.sys.0.dof();
         self.sys.0.clear_depth();
         let stats = match &mut self.driver {
             Driver::First(s) => {
                 let st = s.step(&self.sys, t, dt, &mut self.y)?;
                 let (x, v) = self.y.split_at_mut(n);
-                self.sys.0.prescribe(t + dt, x, v);
+                self.sys.0.prescribe(t_next, x, v);
                 self.sys
                     .0
-                    .modify_velocity(VelocityHook::EndOfStep, t + dt, x, v);
+                    .modify_velocity(VelocityHook::EndOfStep, t_next, x, v);
                 st
             }
             Driver::Mechanical(s) => {
@@ -175,8 +180,7 @@ impl<F: Force + 'static> Simulation<F> {
         };
         self.steps += 1;
         self.stats += stats;
-        // Count steps rather than accumulate t += dt (no round-off drift).
-        self.t = self.steps as f64 * dt;
+        self.t = t_next;
         if let Some(k) = self.y.iter().position(|c| !c.is_finite()) {
             return Err(ParticleError::NonFinite {
                 t: self.t,
