@@ -273,8 +273,9 @@ fn inelastic_collision_of_equal_balls_matches_lecture_formula() {
     );
     assert_eq!(hit, 1.0);
     // Here a sits at +x moving −x (towards b): u_a = −1, u_b = 1 along N = +x.
-    let va = (1.0 * -1.0 + 3.0 * 1.0 - 3.0 * 0.5 * (-1.0 - 1.0)) / 4.0;
-    let vb = (1.0 * -1.0 + 3.0 * 1.0 - 1.0 * 0.5 * (1.0 - -1.0)) / 4.0;
+    let (ma, mb, ua, ub, c) = (1.0, 3.0, -1.0, 1.0, 0.5);
+    let va = (ma * ua + mb * ub - mb * c * (ua - ub)) / (ma + mb);
+    let vb = (ma * ua + mb * ub - ma * c * (ub - ua)) / (ma + mb);
     assert!(
         (v[0] - va).abs() < 1e-15 && (v[3] - vb).abs() < 1e-15,
         "{v:?}"

@@ -1,0 +1,192 @@
+//! Forces against their formulas (slides "Magnetism", "Spring Force") and
+//! their Jacobian products against finite differences.
+
+use ode::mechanical::MechanicalSystem;
+use particles::{
+    Drag, Field, Force, Magnets, Pairwise, ParticleSystem, Particles, Simulation, Spring, Springs,
+    Wind,
+};
+use proptest::prelude::*;
+
+#[test]
+fn magnet_force_matches_formula_in_size_and_sign() {
+    let mu = 1.3;
+    let r = 1.5;
+    for (q1, q2) in [(2.0, -3.0), (2.0, 3.0), (-1.0, -0.5)] {
+        let mut p = Particles::new();
+        let a = p.push_dynamic(1.0, [0.2, 0.1, -0.3], [0.0; 3]);
+        let b = p.push_dynamic(1.0, [0.2, 0.1 + r, -0.3], [0.0; 3]);
+        p.set_charge(a, q1);
+        p.set_charge(b, q2);
+        let m = Magnets::new(&p, mu, 1e-4);
+        let mut f = [0.0; 6];
+        m.accumulate(&p, 0.0, p.x0(), p.v0(), &mut f);
+        let size = mu * q1 * q2 / (4.0 * std::f64::consts::PI * r * r);
+        // b is at +y from a: like poles (q1 q2 > 0) push a towards −y.
+        assert!(
+            (f[1] + size).abs() < 1e-8 * size.abs(),
+            "{q1} {q2}: {f:?} vs {size}"
+        );
+        assert_eq!(f[1] < 0.0, q1 * q2 > 0.0);
+        for d in 0..3 {
+            assert_eq!(f[d], -f[3 + d], "Newton's third law");
+        }
+        assert_eq!((f[0], f[2]), (0.0, 0.0));
+    }
+}
+
+#[test]
+fn undamped_spring_pair_energy_stays_bounded_under_symplectic_euler() {
+    let mut p = Particles::new();
+    p.push_dynamic(1.0, [0.0; 3], [0.0, 0.3, 0.0]);
+    p.push_dynamic(2.0, [1.2, 0.0, 0.0], [0.0; 3]);
+    let springs = Springs(vec![Spring {
+        a: 0,
+        b: 1,
+        k: 100.0,
+        kd: 0.0,
+        rest: 1.0,
+    }]);
+    let sys = ParticleSystem::new(p, (springs,));
+    let mut sim = Simulation::new(sys, "symplectic_euler", 0.01).unwrap();
+    let e0 = sim.invariants().total;
+    let mut dev = Vec::with_capacity(10_000);
+    for _ in 0..10_000 {
+        sim.step().unwrap();
+        dev.push((sim.invariants().total - e0).abs() / e0);
+    }
+    let early = dev[..1000].iter().cloned().fold(0.0, f64::max);
+    let late = dev[9000..].iter().cloned().fold(0.0, f64::max);
+    // ω = √(k(1/m₁ + 1/m₂)) ≈ 12.2, ωΔt ≈ 0.12: the modified energy of the
+    // symplectic scheme differs from E by O(ωΔt), and does not drift.
+    assert!(late < 0.15, "energy error {late}");
+    assert!(
+        late < 1.5 * early,
+        "energy drifts: early {early}, late {late}"
+    );
+    // Forward Euler on the same system gains energy without bound.
+    let mut p = Particles::new();
+    p.push_dynamic(1.0, [0.0; 3], [0.0, 0.3, 0.0]);
+    p.push_dynamic(2.0, [1.2, 0.0, 0.0], [0.0; 3]);
+    let springs = Springs(vec![Spring {
+        a: 0,
+        b: 1,
+        k: 100.0,
+        kd: 0.0,
+        rest: 1.0,
+    }]);
+    let mut fe =
+        Simulation::new(ParticleSystem::new(p, (springs,)), "forward_euler", 0.01).unwrap();
+    for _ in 0..2000 {
+        fe.step().unwrap();
+    }
+    assert!(fe.invariants().total > 2.0 * e0, "forward Euler grows");
+}
+
+type All = (Springs, Magnets, Drag, Wind, Pairwise);
+
+fn system(x: &[f64]) -> ParticleSystem<All> {
+    let mut p = Particles::new();
+    for i in 0..4 {
+        let j = p.push_dynamic(
+            1.0 + i as f64,
+            [x[3 * i], x[3 * i + 1], x[3 * i + 2]],
+            [0.0; 3],
+        );
+        p.set_charge(j, if i % 2 == 0 { 1.0 } else { -0.7 });
+    }
+    let vortex = Field::Vortex {
+        center: [0.1, 0.2, 0.0],
+        axis: [0.0, 0.0, 1.0],
+        strength: 2.0,
+        core: 0.3,
+    };
+    let springs = Springs(vec![
+        Spring {
+            a: 0,
+            b: 1,
+            k: 10.0,
+            kd: 0.7,
+            rest: 0.5,
+        },
+        Spring {
+            a: 1,
+            b: 2,
+            k: 5.0,
+            kd: 0.2,
+            rest: 1.0,
+        },
+        Spring {
+            a: 3,
+            b: 0,
+            k: 2.0,
+            kd: 1.0,
+            rest: 0.2,
+        },
+    ]);
+    let magnets = Magnets::new(&p, 2.0, 0.1);
+    let flock = Pairwise {
+        repulsion: 1.0,
+        repulsion_length: 0.3,
+        attraction: 0.5,
+        attraction_length: 1.0,
+        cutoff: 10.0,
+    };
+    ParticleSystem::new(
+        p,
+        (
+            springs,
+            magnets,
+            Drag {
+                k: 0.4,
+                air: vec![vortex.clone()],
+            },
+            Wind {
+                fields: vec![vortex],
+            },
+            flock,
+        ),
+    )
+}
+
+proptest! {
+    #[test]
+    fn jacobian_products_match_finite_differences(
+        x in prop::collection::vec(-1.0f64..1.0, 12),
+        v in prop::collection::vec(-1.0f64..1.0, 12),
+        d in prop::collection::vec(-1.0f64..1.0, 12),
+    ) {
+        // Keep particles apart so every force is smooth here.
+        let x: Vec<f64> = x.iter().enumerate().map(|(k, c)| c + 2.0 * (k / 3) as f64).collect();
+        let sys = system(&x);
+        let h = 1e-6;
+        let f = |xx: &[f64], vv: &[f64]| {
+            let mut out = vec![0.0; 12];
+            sys.force(0.3, xx, vv, &mut out);
+            out
+        };
+        let shift = |a: &[f64], s: f64| a.iter().zip(&d).map(|(a, d)| a + s * d).collect::<Vec<_>>();
+        let mut jx = vec![0.0; 12];
+        let mut jv = vec![0.0; 12];
+        prop_assert!(sys.force_dx(0.3, &x, &v, &d, &mut jx));
+        prop_assert!(sys.force_dv(0.3, &x, &v, &d, &mut jv));
+        let (fp, fm) = (f(&shift(&x, h), &v), f(&shift(&x, -h), &v));
+        let (gp, gm) = (f(&x, &shift(&v, h)), f(&x, &shift(&v, -h)));
+        for k in 0..12 {
+            let fdx = (fp[k] - fm[k]) / (2.0 * h);
+            let fdv = (gp[k] - gm[k]) / (2.0 * h);
+            prop_assert!((fdx - jx[k]).abs() < 1e-5 * (1.0 + fdx.abs()), "dx[{k}]: {fdx} vs {}", jx[k]);
+            prop_assert!((fdv - jv[k]).abs() < 1e-5 * (1.0 + fdv.abs()), "dv[{k}]: {fdv} vs {}", jv[k]);
+        }
+        // The diagonal of ∂F/∂v, probed with unit vectors.
+        let mut diag = vec![0.0; 12];
+        prop_assert!(sys.force_dv_diagonal(0.3, &x, &v, &mut diag));
+        for k in 0..12 {
+            let mut e = vec![0.0; 12];
+            e[k] = 1.0;
+            let mut col = vec![0.0; 12];
+            sys.force_dv(0.3, &x, &v, &e, &mut col);
+            prop_assert!((col[k] - diag[k]).abs() < 1e-12);
+        }
+    }
+}

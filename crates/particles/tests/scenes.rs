@@ -1,0 +1,216 @@
+//! The shipped scenes load and run, the cloth stays out of the sphere, and
+//! every invalid field gives an error naming it.
+
+use particles::{ParticleError, Scene, run_scene};
+
+fn scene_path(name: &str) -> String {
+    format!("{}/scenes/{name}.json", env!("CARGO_MANIFEST_DIR"))
+}
+
+#[test]
+fn every_shipped_scene_loads() {
+    for name in [
+        "bouncing_ball",
+        "room",
+        "cloth",
+        "magnets",
+        "leaves",
+        "paddle",
+    ] {
+        let s = Scene::load(scene_path(name)).unwrap_or_else(|e| panic!("{name}: {e}"));
+        assert_eq!(s.spec.name, name);
+        assert!(s.simulation().is_ok());
+    }
+}
+
+#[test]
+fn cloth_never_ends_up_inside_the_sphere() {
+    let s = Scene::load(scene_path("cloth")).unwrap();
+    assert_eq!(s.spec.integrator, "lecture_newmark");
+    let out = run_scene(&s, None).unwrap();
+    let worst_after = out
+        .report
+        .samples
+        .iter()
+        .map(|x| x.residual_penetration)
+        .fold(0.0, f64::max);
+    let worst_before = out
+        .report
+        .samples
+        .iter()
+        .map(|x| x.penetration)
+        .fold(0.0, f64::max);
+    // After each step's response every particle is projected onto the
+    // surface: only round-off remains.
+    assert!(worst_after < 1e-12, "residual penetration {worst_after}");
+    // Before the response a particle can only have moved one step into the
+    // sphere: |v| Δt with |v| below the free-fall speed √(2 g h) ≈ 4 m/s.
+    assert!(
+        worst_before < 4.5 * s.spec.dt,
+        "penetration before response {worst_before}"
+    );
+    // And the cloth did reach the sphere.
+    assert!(worst_before > 0.0);
+}
+
+fn base() -> serde_json::Value {
+    serde_json::json!({
+        "name": "t",
+        "integrator": "symplectic_euler",
+        "dt": 0.01,
+        "t_end": 0.1,
+        "particles": [
+            { "position": [0.0, 1.0, 0.0], "mass": 1.0, "radius": 0.1 },
+            { "position": [1.0, 1.0, 0.0], "mass": 1.0 }
+        ],
+        "forces": { "springs": [ { "a": 0, "b": 1, "k": 1.0, "rest": 1.0 } ] },
+        "colliders": [
+            { "shape": { "plane": { "point": [0.0, 0.0, 0.0], "normal": [0.0, 1.0, 0.0] } }, "restitution": 0.5 }
+        ]
+    })
+}
+
+fn with(path: &[&str], value: serde_json::Value) -> String {
+    let mut v = base();
+    let mut at = &mut v;
+    for key in &path[..path.len() - 1] {
+        at = match key.parse::<usize>() {
+            Ok(i) => &mut at[i],
+            Err(_) => &mut at[*key],
+        };
+    }
+    at[path[path.len() - 1]] = value;
+    v.to_string()
+}
+
+fn out_of_range(text: &str) -> (String, &'static str) {
+    match Scene::from_json(text) {
+        Err(ParticleError::OutOfRange { field, allowed, .. }) => (field, allowed),
+        other => panic!("expected OutOfRange, got {other:?}"),
+    }
+}
+
+#[test]
+fn the_base_scene_is_valid() {
+    Scene::from_json(&base().to_string()).unwrap();
+}
+
+#[test]
+fn unknown_field_is_rejected_with_its_json_path() {
+    let text = with(&["colliders", "0", "bounciness"], serde_json::json!(0.3));
+    match Scene::from_json(&text) {
+        Err(ParticleError::Parse { path, message }) => {
+            assert_eq!(path, "colliders[0].bounciness");
+            assert!(message.contains("bounciness"), "{message}");
+        }
+        other => panic!("{other:?}"),
+    }
+    let text = with(&["particles", "1", "colour"], serde_json::json!(2));
+    match Scene::from_json(&text) {
+        Err(ParticleError::Parse { path, .. }) => assert_eq!(path, "particles[1].colour"),
+        other => panic!("{other:?}"),
+    }
+}
+
+#[test]
+fn non_positive_mass_of_a_dynamic_particle() {
+    for m in [0.0, -1.0] {
+        let (f, a) = out_of_range(&with(&["particles", "1", "mass"], serde_json::json!(m)));
+        assert_eq!(
+            (f.as_str(), a),
+            ("particles[1].mass", "> 0 for a dynamic particle")
+        );
+    }
+}
+
+#[test]
+fn restitution_outside_unit_interval() {
+    for c in [-0.1, 1.5] {
+        let (f, a) = out_of_range(&with(
+            &["colliders", "0", "restitution"],
+            serde_json::json!(c),
+        ));
+        assert_eq!((f.as_str(), a), ("colliders[0].restitution", "in [0, 1]"));
+    }
+    let mut v = base();
+    v["ball_contacts"] = serde_json::json!({ "restitution": 2.0 });
+    let (f, _) = out_of_range(&v.to_string());
+    assert_eq!(f, "ball_contacts.restitution");
+}
+
+#[test]
+fn negative_friction() {
+    let (f, a) = out_of_range(&with(
+        &["colliders", "0", "kinetic_friction"],
+        serde_json::json!(-0.2),
+    ));
+    assert_eq!((f.as_str(), a), ("colliders[0].kinetic_friction", ">= 0"));
+    let (f, _) = out_of_range(&with(
+        &["colliders", "0", "static_friction"],
+        serde_json::json!(-1),
+    ));
+    assert_eq!(f, "colliders[0].static_friction");
+}
+
+#[test]
+fn zero_normal() {
+    let text = with(
+        &["colliders", "0", "shape", "plane", "normal"],
+        serde_json::json!([0.0, 0.0, 0.0]),
+    );
+    let (f, a) = out_of_range(&text);
+    assert_eq!(
+        (f.as_str(), a),
+        ("colliders[0].shape.plane.normal", "a non-zero vector")
+    );
+}
+
+#[test]
+fn non_positive_dt() {
+    for dt in [0.0, -0.01] {
+        let (f, a) = out_of_range(&with(&["dt"], serde_json::json!(dt)));
+        assert_eq!((f.as_str(), a), ("dt", "> 0 and finite"));
+    }
+}
+
+#[test]
+fn spring_to_a_missing_particle() {
+    let text = with(&["forces", "springs", "0", "b"], serde_json::json!(7));
+    match Scene::from_json(&text) {
+        Err(ParticleError::MissingParticle {
+            field,
+            index,
+            count,
+        }) => {
+            assert_eq!(
+                (field.as_str(), index, count),
+                ("forces.springs[0].b", 7, 2)
+            );
+        }
+        other => panic!("{other:?}"),
+    }
+}
+
+#[test]
+fn unknown_integrator_id() {
+    let text = with(&["integrator"], serde_json::json!("leapfrog9"));
+    match Scene::from_json(&text) {
+        Err(ParticleError::UnknownIntegrator { id, known }) => {
+            assert_eq!(id, "leapfrog9");
+            assert!(
+                known.contains("lecture_newmark") && known.contains("rk4"),
+                "{known}"
+            );
+        }
+        other => panic!("{other:?}"),
+    }
+}
+
+#[test]
+fn wrong_type_reports_its_path() {
+    let text = with(&["particles", "0", "position"], serde_json::json!("up"));
+    match Scene::from_json(&text) {
+        Err(ParticleError::Parse { path, .. }) => assert_eq!(path, "particles[0].position"),
+        other => panic!("{other:?}"),
+    }
+}
