@@ -1,0 +1,53 @@
+//! No heap allocation inside a step once the buffers have been sized
+//! (counting global allocator; this file is its own test binary).
+
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+use particles::Scene;
+
+struct Counting;
+static ALLOCS: AtomicUsize = AtomicUsize::new(0);
+
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, l: Layout) -> *mut u8 {
+        ALLOCS.fetch_add(1, Ordering::Relaxed);
+        unsafe { System.alloc(l) }
+    }
+    unsafe fn dealloc(&self, p: *mut u8, l: Layout) {
+        unsafe { System.dealloc(p, l) }
+    }
+    unsafe fn realloc(&self, p: *mut u8, l: Layout, n: usize) -> *mut u8 {
+        ALLOCS.fetch_add(1, Ordering::Relaxed);
+        unsafe { System.realloc(p, l, n) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+#[test]
+fn steps_do_not_allocate_after_warm_up() {
+    for (name, ids) in [
+        ("room", &["symplectic_euler", "rk4"][..]),
+        ("cloth", &["lecture_newmark", "central_difference"][..]),
+        ("paddle", &["symplectic_euler"][..]),
+        ("leaves", &["ssp_rk3"][..]),
+    ] {
+        let path = format!("{}/scenes/{name}.json", env!("CARGO_MANIFEST_DIR"));
+        let mut scene = Scene::load(path).unwrap();
+        for id in ids {
+            scene.spec.integrator = id.to_string();
+            let mut sim = scene.simulation().unwrap();
+            for _ in 0..3 {
+                sim.step().unwrap();
+            }
+            let before = ALLOCS.load(Ordering::Relaxed);
+            for _ in 0..20 {
+                sim.step().unwrap();
+            }
+            let n = ALLOCS.load(Ordering::Relaxed) - before;
+            assert_eq!(n, 0, "{name} with {id}: {n} allocations in 20 steps");
+        }
+    }
+}
