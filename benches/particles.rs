@@ -9,6 +9,12 @@
 //! - a hand-written fused loop (`fused`) doing the same physics in one pass;
 //! - the broadphase alone (`broadphase/n`) for its growth with N.
 //!
+//! Measured on the shared 2-core machine (one run, noisy; see the closing
+//! report): room 10⁴ 13.7 M particle-steps/s (fused 116 M, cache-resident
+//! floor 328 M), 10⁵ 16.4 M (fused 119 M, floor 114 M), 10⁶ 5.9 M (fused
+//! 41.9 M, floor 42.6 M); with ball–ball contacts 10⁴ 0.78 M, 10⁵ 0.72 M;
+//! broadphase 0.88, 0.81, 1.2 µs per particle at 10³, 10⁴, 10⁵ (linear).
+//!
 //! Keep runs short: `cargo bench --bench particles -- --warm-up-time 1
 //! --measurement-time 2`.
 

@@ -65,8 +65,7 @@ pub fn run_scene(
         })?;
         let mut all = stills.clone();
         all.extend(movie.iter().cloned());
-        for (i, f) in stills.iter().enumerate() {
-            let _ = f;
+        for i in 0..stills.len() {
             for ext in ["svg", "png"] {
                 let path = dir.join(format!("{}_t{:.2}.{ext}", spec.name, stills[i].t));
                 // Frames share one camera: render from the union of frames.
