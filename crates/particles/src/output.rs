@@ -65,9 +65,9 @@ pub fn run_scene(
         })?;
         let mut all = stills.clone();
         all.extend(movie.iter().cloned());
-        for i in 0..stills.len() {
+        for (i, still) in stills.iter().enumerate() {
             for ext in ["svg", "png"] {
-                let path = dir.join(format!("{}_t{:.2}.{ext}", spec.name, stills[i].t));
+                let path = dir.join(format!("{}_t{:.2}.{ext}", spec.name, still.t));
                 // Frames share one camera: render from the union of frames.
                 let mut frames = all.clone();
                 frames.swap(0, i);
