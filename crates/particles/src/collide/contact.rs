@@ -105,22 +105,17 @@ impl BallContacts {
         let Some(r) = p.radius() else { return 0 };
         let mut grid = self.grid.borrow_mut();
         grid.build(x, self.cell);
-        let mut nb = [0usize; 27];
         let mut count = 0;
         for &i in grid.sorted() {
             let i = i as usize;
             let xi = get(x, i);
-            let m = grid.neighbour_buckets(xi, &mut nb);
-            for &b in &nb[..m] {
-                for &j in grid.bucket_items(b) {
-                    let j = j as usize;
-                    if j > i {
-                        let d = crate::v3::sub(xi, get(x, j));
-                        let rr = r[i] + r[j];
-                        count += u64::from(dot(d, d) < rr * rr);
-                    }
+            grid.for_each_neighbour(xi, |j| {
+                if j > i {
+                    let d = crate::v3::sub(xi, get(x, j));
+                    let rr = r[i] + r[j];
+                    count += u64::from(dot(d, d) < rr * rr);
                 }
-            }
+            });
         }
         count
     }
@@ -137,62 +132,58 @@ impl BallContacts {
         grid.build(x, self.cell);
         let mut st = ContactStats::default();
         let mut depth: f64 = 0.0;
-        let mut nb = [0usize; 27];
+        let c_r = self.restitution;
         for k in 0..grid.sorted().len() {
             let i = grid.sorted()[k] as usize;
             let mut xi = get(x, i);
-            let m = grid.neighbour_buckets(xi, &mut nb);
-            for &b in &nb[..m] {
-                for &j in grid.bucket_items(b) {
-                    let j = j as usize;
-                    if j <= i {
-                        continue;
-                    }
-                    st.candidates += 1;
-                    let xj = get(x, j);
-                    let d: V3 = [xi[0] - xj[0], xi[1] - xj[1], xi[2] - xj[2]];
-                    let rr = r[i] + r[j];
-                    let d2 = dot(d, d);
-                    if d2 >= rr * rr || w[i] + w[j] == 0.0 {
-                        continue;
-                    }
-                    st.overlaps += 1;
-                    let dist = d2.sqrt();
-                    // Coincident centres: any direction separates them.
-                    let n = if dist > 0.0 {
-                        [d[0] / dist, d[1] / dist, d[2] / dist]
-                    } else {
-                        [0.0, 1.0, 0.0]
-                    };
-                    depth = depth.max(rr - dist);
-                    let (vi, vj) = (get(v, i), get(v, j));
-                    let (ua, ub) = (dot(vi, n), dot(vj, n));
-                    if ua - ub < 0.0 {
-                        st.impulses += 1;
-                        let (va, vb) = two_body(w[i], w[j], ua, ub, self.restitution);
-                        let (da, db) = (va - ua, vb - ub);
-                        set(
-                            v,
-                            i,
-                            [vi[0] + da * n[0], vi[1] + da * n[1], vi[2] + da * n[2]],
-                        );
-                        set(
-                            v,
-                            j,
-                            [vj[0] + db * n[0], vj[1] + db * n[1], vj[2] + db * n[2]],
-                        );
-                    }
-                    let push = (rr - dist) / (w[i] + w[j]);
-                    let (pa, pb) = (push * w[i], push * w[j]);
-                    xi = [xi[0] + pa * n[0], xi[1] + pa * n[1], xi[2] + pa * n[2]];
-                    set(x, i, xi);
+            grid.for_each_neighbour(xi, |j| {
+                if j <= i {
+                    return;
+                }
+                st.candidates += 1;
+                let xj = get(x, j);
+                let d: V3 = [xi[0] - xj[0], xi[1] - xj[1], xi[2] - xj[2]];
+                let rr = r[i] + r[j];
+                let d2 = dot(d, d);
+                if d2 >= rr * rr || w[i] + w[j] == 0.0 {
+                    return;
+                }
+                st.overlaps += 1;
+                let dist = d2.sqrt();
+                // Coincident centres: any direction separates them.
+                let n = if dist > 0.0 {
+                    [d[0] / dist, d[1] / dist, d[2] / dist]
+                } else {
+                    [0.0, 1.0, 0.0]
+                };
+                depth = depth.max(rr - dist);
+                let (vi, vj) = (get(v, i), get(v, j));
+                let (ua, ub) = (dot(vi, n), dot(vj, n));
+                if ua - ub < 0.0 {
+                    st.impulses += 1;
+                    let (va, vb) = two_body(w[i], w[j], ua, ub, c_r);
+                    let (da, db) = (va - ua, vb - ub);
                     set(
-                        x,
+                        v,
+                        i,
+                        [vi[0] + da * n[0], vi[1] + da * n[1], vi[2] + da * n[2]],
+                    );
+                    set(
+                        v,
                         j,
-                        [xj[0] - pb * n[0], xj[1] - pb * n[1], xj[2] - pb * n[2]],
+                        [vj[0] + db * n[0], vj[1] + db * n[1], vj[2] + db * n[2]],
                     );
                 }
-            }
+                let push = (rr - dist) / (w[i] + w[j]);
+                let (pa, pb) = (push * w[i], push * w[j]);
+                xi = [xi[0] + pa * n[0], xi[1] + pa * n[1], xi[2] + pa * n[2]];
+                set(x, i, xi);
+                set(
+                    x,
+                    j,
+                    [xj[0] - pb * n[0], xj[1] - pb * n[1], xj[2] - pb * n[2]],
+                );
+            });
         }
         self.stats.set(st);
         depth

@@ -11,8 +11,17 @@ pub struct HashGrid {
     cell: f64,
     mask: usize,
     bucket_of: Vec<u32>,
+    key: Vec<u64>,
     start: Vec<u32>,
     sorted: Vec<u32>,
+}
+
+/// The cell's coordinates packed in 21 bits each: equal keys for distinct
+/// cells need coordinates 2²¹ cells apart, never neighbours.
+#[inline]
+fn pack(ix: i64, iy: i64, iz: i64) -> u64 {
+    const M: u64 = (1 << 21) - 1;
+    ((ix as u64 & M) << 42) | ((iy as u64 & M) << 21) | (iz as u64 & M)
 }
 
 #[inline]
@@ -49,12 +58,19 @@ impl HashGrid {
         let buckets = (2 * n).next_power_of_two().max(16);
         self.mask = buckets - 1;
         self.bucket_of.resize(n, 0);
+        self.key.resize(n, 0);
         self.sorted.resize(n, 0);
         self.start.clear();
         self.start.resize(buckets + 1, 0);
         for i in 0..n {
-            let b = self.bucket([x[3 * i], x[3 * i + 1], x[3 * i + 2]]);
+            let (cx, cy, cz) = (
+                self.ci(x[3 * i]),
+                self.ci(x[3 * i + 1]),
+                self.ci(x[3 * i + 2]),
+            );
+            let b = hash(cx, cy, cz) & self.mask;
             self.bucket_of[i] = b as u32;
+            self.key[i] = pack(cx, cy, cz);
             self.start[b + 1] += 1;
         }
         for b in 0..buckets {
@@ -83,25 +99,25 @@ impl HashGrid {
         &self.sorted
     }
 
-    /// The distinct buckets of the 27 cells around `p`, written to `out`;
-    /// returns how many. Distinct so that hash collisions do not report a
-    /// pair twice.
+    /// Call `f(j)` once for every particle j in the 27 cells around `p`.
+    /// Hash collisions put other cells' particles in the same bucket; the
+    /// stored cell key filters them, so no pair is seen twice.
     #[inline]
-    pub fn neighbour_buckets(&self, p: [f64; 3], out: &mut [usize; 27]) -> usize {
+    pub fn for_each_neighbour(&self, p: [f64; 3], mut f: impl FnMut(usize)) {
         let (cx, cy, cz) = (self.ci(p[0]), self.ci(p[1]), self.ci(p[2]));
-        let mut m = 0;
         for dx in -1..=1 {
             for dy in -1..=1 {
                 for dz in -1..=1 {
-                    let b = hash(cx + dx, cy + dy, cz + dz) & self.mask;
-                    if !out[..m].contains(&b) {
-                        out[m] = b;
-                        m += 1;
+                    let (ix, iy, iz) = (cx + dx, cy + dy, cz + dz);
+                    let key = pack(ix, iy, iz);
+                    for &j in self.bucket_items(hash(ix, iy, iz) & self.mask) {
+                        if self.key[j as usize] == key {
+                            f(j as usize);
+                        }
                     }
                 }
             }
         }
-        m
     }
 }
 
@@ -125,5 +141,25 @@ mod tests {
             seen[i as usize] += 1;
         }
         assert!(seen.iter().all(|&c| c == 1));
+        // Neighbour queries return every point within one cell exactly once,
+        // compared with brute force.
+        for i in 0..100 {
+            let p = [x[3 * i], x[3 * i + 1], x[3 * i + 2]];
+            let mut got = Vec::new();
+            g.for_each_neighbour(p, |j| got.push(j));
+            let mut sorted = got.clone();
+            sorted.sort();
+            sorted.dedup();
+            assert_eq!(sorted.len(), got.len(), "no duplicates");
+            for j in 0..100 {
+                let d: f64 = (0..3)
+                    .map(|k| (x[3 * j + k] - p[k]).powi(2))
+                    .sum::<f64>()
+                    .sqrt();
+                if d < 0.7 {
+                    assert!(got.contains(&j), "{j} within one cell of {i}");
+                }
+            }
+        }
     }
 }
