@@ -36,6 +36,18 @@ fn build_driver(id: &str, dof: usize) -> Result<Driver, ParticleError> {
     }
 }
 
+/// The steppers check finiteness of every new state (so no extra pass
+/// here); name the particle.
+fn non_finite(e: OdeError, dof: usize) -> ParticleError {
+    match e {
+        OdeError::NonFinite { t, index, .. } => ParticleError::NonFinite {
+            t,
+            particle: (index % dof.max(1)) / 3,
+        },
+        e => e.into(),
+    }
+}
+
 /// Summary of a run: the integrator, the work done and the invariants over
 /// time.
 #[derive(Debug, Clone, Serialize)]
@@ -165,7 +177,9 @@ impl<F: Force + 'static> Simulation<F> {
         self.sys.0.clear_depth();
         let stats = match &mut self.driver {
             Driver::First(s) => {
-                let st = s.step(&self.sys, t, dt, &mut self.y)?;
+                let st = s
+                    .step(&self.sys, t, dt, &mut self.y)
+                    .map_err(|e| non_finite(e, n))?;
                 let (x, v) = self.y.split_at_mut(n);
                 self.sys.0.prescribe(t_next, x, v);
                 self.sys
@@ -175,18 +189,13 @@ impl<F: Force + 'static> Simulation<F> {
             }
             Driver::Mechanical(s) => {
                 let (x, v) = self.y.split_at_mut(n);
-                s.step(&self.sys.0 as &dyn MechanicalSystem, t, dt, x, v)?
+                s.step(&self.sys.0 as &dyn MechanicalSystem, t, dt, x, v)
+                    .map_err(|e| non_finite(e, n))?
             }
         };
         self.steps += 1;
         self.stats += stats;
         self.t = t_next;
-        if let Some(k) = self.y.iter().position(|c| !c.is_finite()) {
-            return Err(ParticleError::NonFinite {
-                t: self.t,
-                particle: (k % n) / 3,
-            });
-        }
         Ok(stats)
     }
 

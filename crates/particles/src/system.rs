@@ -189,6 +189,12 @@ impl<F: Force> MechanicalSystem for ParticleSystem<F> {
     fn force(&self, t: f64, x: &[f64], v: &[f64], f: &mut [f64]) {
         f.fill(0.0);
         self.forces.accumulate(&self.particles, t, x, v, f);
+        // Kinematic particles carry no force: an infinite reaction there
+        // would otherwise become 0·∞ = NaN in a = M⁻¹F of first-order
+        // steppers (ode::mechanical::FirstOrder multiplies by the inverse mass).
+        for (i, _) in self.particles.kinematic() {
+            set(f, *i, [0.0; 3]);
+        }
     }
     fn velocity_dependent(&self) -> bool {
         self.forces.velocity_dependent()

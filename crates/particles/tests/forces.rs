@@ -190,3 +190,28 @@ proptest! {
         }
     }
 }
+
+#[test]
+fn blow_up_is_an_error_naming_the_particle_not_a_nan() {
+    for id in ["forward_euler", "central_difference"] {
+        let mut p = Particles::new();
+        p.push_kinematic(particles::Path::Static { at: [0.0; 3] });
+        p.push_dynamic(1.0, [1.5, 0.0, 0.0], [0.0; 3]);
+        let springs = Springs(vec![Spring {
+            a: 0,
+            b: 1,
+            k: 1e4,
+            kd: 0.0,
+            rest: 1.0,
+        }]);
+        // ωΔt = 100·0.1 = 10, far beyond either scheme's limit (2).
+        let mut sim = Simulation::new(ParticleSystem::new(p, (springs,)), id, 0.1).unwrap();
+        let err = (0..10_000)
+            .find_map(|_| sim.step().err())
+            .expect("must blow up");
+        match err {
+            particles::ParticleError::NonFinite { particle, .. } => assert_eq!(particle, 1, "{id}"),
+            e => panic!("{id}: {e}"),
+        }
+    }
+}
