@@ -362,3 +362,71 @@ fn kinematic_particles_follow_their_path_under_forces_and_collisions() {
         assert!(contacts > 0, "{id}: the paddle never hit anything");
     }
 }
+
+/// A gas of balls in free space (no forces, no walls): every contact is a
+/// two-body exchange, so the whole system conserves linear momentum, and
+/// kinetic energy too when c_R = 1; with c_R < 1 kinetic energy never grows.
+fn gas(c_r: f64) -> Vec<particles::Invariants> {
+    let mut p = Particles::new();
+    let mut s: u64 = 99;
+    let mut rnd = || {
+        s = s
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (s >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+    };
+    for k in 0..512 {
+        let x = [
+            (k % 8) as f64 * 0.25,
+            ((k / 8) % 8) as f64 * 0.25,
+            (k / 64) as f64 * 0.25,
+        ];
+        let i = p.push_dynamic(0.5 + rnd() + 0.5, x, [rnd(), rnd(), rnd()]);
+        p.set_radius(i, 0.1);
+    }
+    let sys = ParticleSystem::new(p, ()).with_ball_contacts(c_r);
+    let mut sim = Simulation::new(sys, "symplectic_euler", 2e-3).unwrap();
+    let mut out = vec![sim.invariants()];
+    let mut impulses = 0;
+    for _ in 0..500 {
+        sim.step().unwrap();
+        impulses += sim.system().ball_contacts().unwrap().stats().impulses;
+        out.push(sim.invariants());
+    }
+    assert!(impulses > 100, "only {impulses} collisions");
+    out
+}
+
+#[test]
+fn ball_gas_conserves_momentum_and_elastic_gas_conserves_energy() {
+    for c_r in [1.0, 0.5, 0.0] {
+        let inv = gas(c_r);
+        let (p0, k0) = (inv[0].momentum, inv[0].kinetic);
+        // Σ m|v| ≤ √(Σm · 2K) (Cauchy–Schwarz), Σm < 512 · 1.5.
+        let scale = (768.0 * 2.0 * k0).sqrt();
+        for s in &inv {
+            for d in 0..3 {
+                assert!(
+                    (s.momentum[d] - p0[d]).abs() < 1e-12 * scale,
+                    "c_R {c_r}: {:?} vs {p0:?}",
+                    s.momentum
+                );
+            }
+        }
+        if c_r == 1.0 {
+            let worst = inv
+                .iter()
+                .map(|s| (s.kinetic - k0).abs() / k0)
+                .fold(0.0, f64::max);
+            assert!(worst < 1e-12, "elastic gas energy error {worst}");
+        } else {
+            for w in inv.windows(2) {
+                assert!(
+                    w[1].kinetic <= w[0].kinetic * (1.0 + 1e-14),
+                    "c_R {c_r}: energy grew"
+                );
+            }
+            assert!(inv.last().unwrap().kinetic < 0.9 * k0);
+        }
+    }
+}
