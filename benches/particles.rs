@@ -6,7 +6,8 @@
 //!   read x, v (48 B) and the inverse mass (8 B) and write x, v (48 B) per
 //!   particle, 104 B; the floor is that over the copy bandwidth measured by
 //!   the `copy` case (bytes read + written per second), printed at the end;
-//! - a hand-written fused loop (`fused`) doing the same physics in one pass;
+//! - a hand-written fused loop (`fused`) doing the same physics (gravity,
+//!   drag, walls with restitution and friction) in one pass;
 //! - the broadphase alone (`broadphase/n`) for its growth with N.
 //!
 //! Measured on the shared 2-core machine (one run, noisy; see the closing
@@ -93,24 +94,39 @@ fn room(n: usize, contacts: bool) -> Room {
 }
 
 /// The same step written by hand: symplectic Euler with gravity and drag,
-/// then the six walls with restitution, as one loop over the arrays.
+/// then the six walls with the lecture's response (restitution, static then
+/// kinetic friction) and projection, as one loop over the arrays.
 fn fused(x: &mut [f64], v: &mut [f64], w: &[f64], hi: [f64; 3], dt: f64) {
-    let (g, k, cr) = (-9.81, 0.001, 0.7);
+    let (g, k, cr, mus, muk) = (-9.81, 0.001, 0.7, 0.3, 0.2);
     for ((xi, vi), &wi) in x.chunks_exact_mut(3).zip(v.chunks_exact_mut(3)).zip(w) {
         for d in 0..3 {
             let a = if d == 1 { g } else { 0.0 } - k * wi * vi[d];
             vi[d] += dt * a;
             xi[d] += dt * vi[d];
-            if xi[d] < 0.0 {
-                xi[d] = 0.0;
-                if vi[d] < 0.0 {
-                    vi[d] = -cr * vi[d];
-                }
+        }
+        for d in 0..3 {
+            // Inward normal ±e_d; vn = V·N.
+            let (s, sign) = if xi[d] < 0.0 {
+                (xi[d], 1.0)
             } else if xi[d] > hi[d] {
-                xi[d] = hi[d];
-                if vi[d] > 0.0 {
-                    vi[d] = -cr * vi[d];
-                }
+                (hi[d] - xi[d], -1.0)
+            } else {
+                continue;
+            };
+            xi[d] -= sign * s;
+            let vn = sign * vi[d];
+            if vn < 0.0 {
+                let jn = (1.0 + cr) * -vn;
+                let (e, f) = ((d + 1) % 3, (d + 2) % 3);
+                let vt = (vi[e] * vi[e] + vi[f] * vi[f]).sqrt();
+                let factor = if vt > 0.0 && 1.0 - mus * jn / vt > 0.0 {
+                    (1.0 - muk * jn / vt).max(0.0)
+                } else {
+                    0.0
+                };
+                vi[e] *= factor;
+                vi[f] *= factor;
+                vi[d] = -cr * vi[d];
             }
         }
     }

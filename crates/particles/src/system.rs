@@ -111,17 +111,18 @@ impl<F: Force> ParticleSystem<F> {
         if let Some(c) = &self.contacts {
             depth = depth.max(c.resolve(&self.particles, x, v));
         }
-        if !self.colliders.is_empty() {
-            let radius = self.particles.radius();
+        let radius = self.particles.radius();
+        // Collider-outer order: each particle still meets the colliders in
+        // list order, and the collider's motion is evaluated once per step.
+        for c in &self.colliders {
+            let (o, cw) = c.offset(t);
             for (i, &w) in self.particles.inv_mass().iter().enumerate() {
                 if w == 0.0 {
                     continue;
                 }
                 let r = radius.map_or(0.0, |r| r[i]);
                 let (mut xi, mut vi) = (get(x, i), get(v, i));
-                for c in &self.colliders {
-                    depth = depth.max(c.resolve(t, r, &mut xi, &mut vi));
-                }
+                depth = depth.max(c.resolve_at(o, cw, r, &mut xi, &mut vi));
                 set(x, i, xi);
                 set(v, i, vi);
             }

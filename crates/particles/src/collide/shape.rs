@@ -185,6 +185,30 @@ impl Collider {
     #[inline]
     pub fn resolve(&self, t: f64, r: f64, x: &mut V3, v: &mut V3) -> f64 {
         let (o, w) = self.offset(t);
+        self.resolve_at(o, w, r, x, v)
+    }
+
+    /// [`Collider::resolve`] with the shape's offset `o` and velocity `w`
+    /// already evaluated (once per step rather than once per particle).
+    #[inline]
+    pub fn resolve_at(&self, o: V3, w: V3, r: f64, x: &mut V3, v: &mut V3) -> f64 {
+        if let (Shape::Box { min, max }, Side::Inside) = (&self.shape, self.side) {
+            // The room's hot path, written without the callback: passing
+            // the state through a closure's captured references spilled it
+            // to the stack and stalled store-to-load forwarding (half of the
+            // room step in a profile).
+            let (mut xi, mut vi) = (*x, *v);
+            let mut depth: f64 = 0.0;
+            // Axis by axis with constant indices, so that the normal and the
+            // state stay in registers (an array written at a variable index
+            // and read back whole also stalled store forwarding).
+            self.wall::<0>(o, w, r, min, max, &mut xi, &mut vi, &mut depth);
+            self.wall::<1>(o, w, r, min, max, &mut xi, &mut vi, &mut depth);
+            self.wall::<2>(o, w, r, min, max, &mut xi, &mut vi, &mut depth);
+            *x = xi;
+            *v = vi;
+            return depth;
+        }
         let mut depth: f64 = 0.0;
         let q = sub(*x, o);
         let mut dx = [0.0; 3];
@@ -196,6 +220,39 @@ impl Collider {
         });
         *x = add(*x, dx);
         depth
+    }
+
+    /// The two walls of a container box normal to axis `K`.
+    #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
+    fn wall<const K: usize>(
+        &self,
+        o: V3,
+        w: V3,
+        r: f64,
+        min: &V3,
+        max: &V3,
+        x: &mut V3,
+        v: &mut V3,
+        depth: &mut f64,
+    ) {
+        let axis = |sign: f64| {
+            let mut n = [0.0; 3];
+            n[K] = sign;
+            n
+        };
+        let lo = x[K] - o[K] - r - min[K];
+        if lo <= 0.0 {
+            *depth = depth.max(-lo);
+            *v = add(w, respond(sub(*v, w), axis(1.0), &self.material));
+            x[K] -= lo;
+        }
+        let hi = max[K] + o[K] - x[K] - r;
+        if hi <= 0.0 {
+            *depth = depth.max(-hi);
+            *v = add(w, respond(sub(*v, w), axis(-1.0), &self.material));
+            x[K] += hi;
+        }
     }
 
     /// Largest depth −s of a sphere of radius `r` at `x` (0 if outside).
