@@ -126,7 +126,7 @@ fn fused(x: &mut [f64], v: &mut [f64], w: &[f64], hi: [f64; 3], dt: f64) {
                 };
                 vi[e] *= factor;
                 vi[f] *= factor;
-                vi[d] = -cr * vi[d];
+                vi[d] *= -cr;
             }
         }
     }
