@@ -4,6 +4,24 @@
 //! Particle indices (used by springs) count the `particles` list first, then
 //! each `lattices` block in order (x fastest, then y, then z), then each
 //! `cloths` grid (u fastest). Unknown fields are rejected.
+//!
+//! ```
+//! use particles::{Scene, run_scene};
+//! let scene = Scene::from_json(r#"{
+//!     "name": "drop", "integrator": "symplectic_euler", "dt": 0.001, "t_end": 0.5,
+//!     "particles": [ { "position": [0.0, 1.0, 0.0], "mass": 1.0 } ],
+//!     "forces": { "gravity": [0.0, -9.81, 0.0] },
+//!     "colliders": [ { "shape": { "plane": { "point": [0, 0, 0], "normal": [0, 2, 0] } },
+//!                      "restitution": 0.5 } ]
+//! }"#).unwrap();
+//! let out = run_scene(&scene, None).unwrap();
+//! assert_eq!(out.report.steps, 500);
+//! // Normals are normalised on load.
+//! assert!(matches!(scene.system.colliders()[0].shape,
+//!     particles::Shape::Plane { normal: [0.0, 1.0, 0.0], .. }));
+//! let err = Scene::from_json(r#"{"name": "x", "integrator": "rk4", "dt": -1, "t_end": 1}"#);
+//! assert_eq!(err.unwrap_err().to_string(), "scene field `dt` = -1: must be > 0 and finite");
+//! ```
 
 use serde::{Deserialize, Serialize};
 

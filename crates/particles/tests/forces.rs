@@ -215,3 +215,27 @@ fn blow_up_is_an_error_naming_the_particle_not_a_nan() {
         }
     }
 }
+
+#[test]
+fn flock_repels_at_short_range_and_attracts_at_long_range() {
+    let flock = Pairwise {
+        repulsion: 2.0,
+        repulsion_length: 0.2,
+        attraction: 1.0,
+        attraction_length: 1.0,
+        cutoff: 5.0,
+    };
+    // −U′(r) = C_r/ℓ_r e^{−r/ℓ_r} − C_a/ℓ_a e^{−r/ℓ_a} changes sign at
+    // r* = ln((C_r ℓ_a)/(C_a ℓ_r)) / (1/ℓ_r − 1/ℓ_a).
+    let r_star = ((2.0 * 1.0) / (1.0 * 0.2f64)).ln() / (1.0 / 0.2 - 1.0);
+    for (r, repel) in [(0.5 * r_star, true), (2.0 * r_star, false)] {
+        let mut p = Particles::new();
+        p.push_dynamic(1.0, [0.0; 3], [0.0; 3]);
+        p.push_dynamic(1.0, [r, 0.0, 0.0], [0.0; 3]);
+        let mut f = [0.0; 6];
+        flock.accumulate(&p, 0.0, p.x0(), p.v0(), &mut f);
+        let expect = 2.0 / 0.2 * (-r / 0.2f64).exp() - (-r).exp();
+        assert!((-f[0] - expect).abs() < 1e-14, "{} vs {expect}", -f[0]);
+        assert_eq!(f[0] < 0.0, repel, "r = {r}");
+    }
+}
