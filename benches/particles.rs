@@ -10,11 +10,20 @@
 //!   drag, walls with restitution and friction) in one pass;
 //! - the broadphase alone (`broadphase/n`) for its growth with N.
 //!
-//! Measured on the shared 2-core machine (one run, noisy; see the closing
-//! report): room 10⁴ 13.7 M particle-steps/s (fused 116 M, cache-resident
-//! floor 328 M), 10⁵ 16.4 M (fused 119 M, floor 114 M), 10⁶ 5.9 M (fused
-//! 41.9 M, floor 42.6 M); with ball–ball contacts 10⁴ 0.78 M, 10⁵ 0.72 M;
-//! broadphase 0.88, 0.81, 1.2 µs per particle at 10³, 10⁴, 10⁵ (linear).
+//! Measured on the shared 2-core machine (one run, load average ≈ 7 from
+//! other sessions, so absolute numbers are pessimistic; ratios within the
+//! run are the point). Particle-steps/s, and ratio to the floor
+//! (copy bandwidth / 104 B):
+//! - room 10 648: 23.4 M (0.08 of a cache-resident floor of 293 M); fused 73.5 M
+//! - room 97 336: 21.2 M (0.20 of 106 M); fused 107 M (1.0)
+//! - room 10⁶: 9.5 M (0.19 of 51 M); fused 48.7 M (0.95)
+//! - with ball–ball contacts: 10 648: 0.77 M, 97 336: 0.48 M
+//! - broadphase per particle: 0.70 µs (10³), 0.72 µs (10⁴), 1.28 µs (10⁵):
+//!   linear work, cache misses beyond 10⁴.
+//!
+//! The layered step (forces into a buffer, a = M⁻¹F, update, finiteness
+//! check, collision pass) makes ~8 passes over the arrays where the fused
+//! loop makes one, which is the gap at 10⁵ and 10⁶.
 //!
 //! Keep runs short: `cargo bench --bench particles -- --warm-up-time 1
 //! --measurement-time 2`.
@@ -23,81 +32,44 @@ use std::hint::black_box;
 use std::time::{Duration, Instant};
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
-use particles::{
-    Collider, Drag, Gravity, Material, ParticleSystem, Particles, Shape, Side, Simulation,
-};
+use particles::scene::SceneSpec;
+use particles::{Scene, Shape};
 
-const R: f64 = 0.01;
-
-type Room = ParticleSystem<(Gravity, Drag)>;
-
-/// N balls of radius R on a jittered cubic lattice (spacing 3R) filling the
-/// lower half of a box sized so the density is the same for every N.
-fn room(n: usize, contacts: bool) -> Room {
-    let side = (n as f64).cbrt().ceil() as usize;
-    let h = 3.0 * R;
+/// The shipped `room` scene scaled to about `n` balls: its lattice becomes
+/// side³ balls at spacing 2.5 radii in the lower half of a box whose size
+/// grows with side, so the density is the same for every N; forces, walls
+/// and materials are the scene's. Without `contacts` the ball–ball
+/// collisions are switched off.
+fn room(n: usize, contacts: bool) -> Scene {
+    let text = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/crates/particles/scenes/room.json"
+    ))
+    .unwrap();
+    let mut spec: SceneSpec = serde_json::from_str(&text).unwrap();
+    let side = (n as f64).cbrt().round() as usize;
+    let r = spec.lattices[0].radius.unwrap();
+    let h = 2.5 * r;
     let l = side as f64 * h;
-    let mut p = Particles::new();
-    let mut s: u64 = 12345;
-    let mut rnd = || {
-        s = s
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        (s >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+    spec.lattices[0].counts = [side; 3];
+    spec.lattices[0].spacing = [h; 3];
+    spec.lattices[0].origin = [0.5 * h; 3];
+    spec.colliders[0].shape = Shape::Box {
+        min: [0.0; 3],
+        max: [l, 2.0 * l, l],
     };
-    'fill: for k in 0..side {
-        for j in 0..side {
-            for i in 0..side {
-                if p.len() == n {
-                    break 'fill;
-                }
-                let x = [
-                    (i as f64 + 0.5) * h,
-                    (j as f64 + 0.5) * h,
-                    (k as f64 + 0.5) * h,
-                ];
-                let idx = p.push_dynamic(0.01, x, [rnd(), rnd(), rnd()]);
-                if contacts {
-                    p.set_radius(idx, R);
-                }
-            }
-        }
+    if !contacts {
+        spec.ball_contacts = None;
     }
-    let walls = Collider::new(
-        Shape::Box {
-            min: [0.0; 3],
-            max: [l, 2.0 * l, l],
-        },
-        Side::Inside,
-        Material {
-            restitution: 0.7,
-            static_friction: 0.3,
-            kinetic_friction: 0.2,
-        },
-    );
-    let sys = ParticleSystem::new(
-        p,
-        (
-            Gravity::new([0.0, -9.81, 0.0]),
-            Drag {
-                k: 0.001,
-                air: vec![],
-            },
-        ),
-    )
-    .with_collider(walls);
-    if contacts {
-        sys.with_ball_contacts(0.9)
-    } else {
-        sys
-    }
+    Scene::from_spec(spec).unwrap()
 }
 
 /// The same step written by hand: symplectic Euler with gravity and drag,
 /// then the six walls with the lecture's response (restitution, static then
 /// kinetic friction) and projection, as one loop over the arrays.
 fn fused(x: &mut [f64], v: &mut [f64], w: &[f64], hi: [f64; 3], dt: f64) {
-    let (g, k, cr, mus, muk) = (-9.81, 0.001, 0.7, 0.3, 0.2);
+    // room.json: g, drag k, wall c_R, μ_s, μ_k.
+    let (g, k, cr, mus, muk) = (-9.81, 0.01, 0.7, 0.3, 0.2);
     for ((xi, vi), &wi) in x.chunks_exact_mut(3).zip(v.chunks_exact_mut(3)).zip(w) {
         for d in 0..3 {
             let a = if d == 1 { g } else { 0.0 } - k * wi * vi[d];
@@ -143,30 +115,26 @@ fn bench_room(c: &mut Criterion) {
         (100_000, true),
     ] {
         let name = if contacts { "room_balls" } else { "room" };
+        let scene = room(n, contacts);
+        let n = scene.system.particles().len();
         group.throughput(Throughput::Elements(n as u64));
-        let mut sim = Simulation::new(room(n, contacts), "symplectic_euler", 1e-3).unwrap();
+        let mut sim = scene.simulation().unwrap();
         // Warm up the contact buffers outside the timing.
         sim.step().unwrap();
         group.bench_function(
-            BenchmarkId::new(format!("{name}/symplectic_euler"), n),
+            BenchmarkId::new(format!("{name}/{}", scene.spec.integrator), n),
             |b| b.iter(|| black_box(sim.step().unwrap())),
         );
+        drop(sim);
         if !contacts {
-            let sys = room(n, false);
-            let mut x = sys.particles().x0().to_vec();
-            let mut v = sys.particles().v0().to_vec();
-            let w = sys.particles().inv_mass().to_vec();
-            let l = (n as f64).cbrt().ceil() * 3.0 * R;
+            let mut x = scene.system.particles().x0().to_vec();
+            let mut v = scene.system.particles().v0().to_vec();
+            let w = scene.system.particles().inv_mass().to_vec();
+            let Shape::Box { max, .. } = scene.system.colliders()[0].shape else {
+                unreachable!()
+            };
             group.bench_function(BenchmarkId::new("room/fused", n), |b| {
-                b.iter(|| {
-                    fused(
-                        black_box(&mut x),
-                        black_box(&mut v),
-                        &w,
-                        [l, 2.0 * l, l],
-                        1e-3,
-                    )
-                })
+                b.iter(|| fused(black_box(&mut x), black_box(&mut v), &w, max, scene.spec.dt))
             });
             // Copy bandwidth on the same amount of data as the state (x and v).
             let src = vec![1.0f64; 6 * n];
@@ -183,7 +151,9 @@ fn bench_room(c: &mut Criterion) {
     let mut bp = c.benchmark_group("particles_broadphase");
     bp.sample_size(10);
     for &n in &[1_000, 10_000, 100_000] {
-        let sys = room(n, true);
+        let scene = room(n, true);
+        let sys = &scene.system;
+        let n = sys.particles().len();
         let contacts = sys.ball_contacts().unwrap();
         let x = sys.particles().x0().to_vec();
         contacts.count_candidates(sys.particles(), &x);

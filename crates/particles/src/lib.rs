@@ -10,7 +10,16 @@
 //! ([`render`]).
 //!
 //! A [`ParticleSystem`] is an [`ode::mechanical::MechanicalSystem`]; the
-//! scene chooses the integrator by id and Δt.
+//! scene chooses the integrator by id and Δt: any first-order id of
+//! `ode::Catalog::standard()` (run through [`ode::mechanical::FirstOrder`],
+//! collisions after each step) or any mechanical id of
+//! `ode::mechanical::catalog()` (collisions at the stepper's hooks; for
+//! `lecture_newmark` at the lecture's steps 2 and 5).
+//!
+//! Shipped scenes (`crates/particles/scenes/`): `bouncing_ball`, `room`,
+//! `cloth` (with `lecture_newmark`), `magnets`, `leaves`, `paddle`. Run one
+//! and get its invariants (JSON), frames (SVG, PNG) and a GIF with
+//! `cargo run --release -p particles --example run_scene -- SCENE.json OUT_DIR`.
 #![warn(missing_docs)]
 
 pub mod collide;
