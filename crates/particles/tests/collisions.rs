@@ -430,3 +430,32 @@ fn ball_gas_conserves_momentum_and_elastic_gas_conserves_energy() {
         }
     }
 }
+
+#[test]
+fn lecture_newmark_half_step_hook_removes_the_creep_of_static_friction() {
+    // With collisions at the lecture's step 2 the half-step velocity is
+    // stopped by static friction before x moves (step 3), so a held particle
+    // does not creep at all; end-of-step-only schemes creep by g sinθ Δt² per
+    // step (see the slope test above).
+    let theta = f64::atan(0.4);
+    let mut p = Particles::new();
+    p.push_dynamic(1.0, [0.0; 3], [0.0; 3]);
+    let n = [-theta.sin(), theta.cos(), 0.0];
+    let sys = ParticleSystem::new(p, (Gravity::new([0.0, -G, 0.0]),)).with_collider(Collider::new(
+        Shape::Plane {
+            point: [0.0; 3],
+            normal: n,
+        },
+        Side::Outside,
+        Material {
+            restitution: 0.0,
+            static_friction: 0.5,
+            kinetic_friction: 0.3,
+        },
+    ));
+    let mut sim = Simulation::new(sys, "lecture_newmark", 1e-3).unwrap();
+    sim.run(1.0, 1000, |_, _, _| {}).unwrap();
+    let d = (sim.x()[0].powi(2) + sim.x()[1].powi(2)).sqrt();
+    assert!(d < 1e-12, "moved {d}");
+    assert!(sim.v().iter().all(|c| c.abs() < 1e-12), "{:?}", sim.v());
+}
