@@ -1,0 +1,55 @@
+//! Small numerical helpers shared by the studies.
+
+/// Least-squares slope of log(y) against log(x) over the pairs with both
+/// positive and finite; `None` with fewer than two such pairs.
+///
+/// ```
+/// let x = [0.1, 0.05, 0.025, 0.0125, 0.00625];
+/// let y: Vec<f64> = x.iter().map(|h| 3.0 * h * h).collect();
+/// assert!((study::fit::loglog_slope(&x, &y).unwrap() - 2.0).abs() < 1e-12);
+/// ```
+pub fn loglog_slope(x: &[f64], y: &[f64]) -> Option<f64> {
+    let pts: Vec<(f64, f64)> = x
+        .iter()
+        .zip(y)
+        .filter(|(a, b)| a.is_finite() && b.is_finite() && **a > 0.0 && **b > 0.0)
+        .map(|(a, b)| (a.ln(), b.ln()))
+        .collect();
+    if pts.len() < 2 {
+        return None;
+    }
+    let n = pts.len() as f64;
+    let mx = pts.iter().map(|p| p.0).sum::<f64>() / n;
+    let my = pts.iter().map(|p| p.1).sum::<f64>() / n;
+    let sxx: f64 = pts.iter().map(|p| (p.0 - mx).powi(2)).sum();
+    let sxy: f64 = pts.iter().map(|p| (p.0 - mx) * (p.1 - my)).sum();
+    (sxx > 0.0).then(|| sxy / sxx)
+}
+
+/// `n` points from `a` to `b` spaced evenly in log.
+pub fn logspace(a: f64, b: f64, n: usize) -> Vec<f64> {
+    if n < 2 {
+        return vec![a];
+    }
+    let (la, lb) = (a.ln(), b.ln());
+    (0..n)
+        .map(|k| (la + (lb - la) * k as f64 / (n - 1) as f64).exp())
+        .collect()
+}
+
+/// Bisect a sign change of the predicate: `good(a)` holds, `good(b)` does
+/// not; returns the boundary to within `tol` (relative to |b|).
+pub fn bisect(mut a: f64, mut b: f64, tol: f64, mut good: impl FnMut(f64) -> bool) -> f64 {
+    for _ in 0..200 {
+        if (b - a).abs() <= tol * b.abs().max(1e-300) {
+            break;
+        }
+        let m = 0.5 * (a + b);
+        if good(m) {
+            a = m;
+        } else {
+            b = m;
+        }
+    }
+    0.5 * (a + b)
+}

@@ -1,0 +1,457 @@
+//! Linear stability of every one-step method (lecture slides "Well-Posed vs.
+//! Ill-Posed ODEs", "Forward Euler: Stability", "Backward Euler: Stability").
+//!
+//! On the model problem y' = λy a one-step method gives yₙ₊₁ = R(z) yₙ with
+//! z = λΔt; for a Runge–Kutta method R(z) = 1 + z bᵀ(I − zA)⁻¹𝟙. The
+//! stability region is {z : |R(z)| ≤ 1}. This module measures, per method of
+//! the catalog:
+//!
+//! - the real-axis boundary (the first z < 0 where |R(z)| > 1), once from
+//!   R(z) and once by *stepping* y' = λy with the method's own `step`;
+//! - the imaginary-axis limit (largest y with |R(iy')| ≤ 1 on [0, y]);
+//! - A-stability (|R| ≤ 1 on the left half-plane, sampled) and L-stability
+//!   (additionally |R(z)| → 0 as |z| → ∞);
+//! - a Δt sweep of the per-step growth factor |yₙ₊₁|/|yₙ| for stiff,
+//!   oscillatory, growing (λ > 0, ill posed) and zero (λ = 0, mildly ill
+//!   posed) λ, stepped and compared with |R(z)| and the exact |e^z|;
+//! - the lecture's example: forward Euler on y' = −y with Δt = 0.5 and 3.
+
+mod plots;
+
+pub use plots::write;
+
+use num_complex::Complex64;
+use rayon::prelude::*;
+use serde::Serialize;
+
+use crate::fit::{bisect, logspace};
+use crate::{Config, StudyError};
+use ode::{Catalog, DynStepper, OdeError, OdeSystem, integrate_fixed};
+
+/// Largest |z| searched for a boundary; beyond it a region counts as
+/// unbounded (reported as `null`).
+pub const SEARCH_LIMIT: f64 = 1e6;
+
+/// |R| above 1 + this counts as growth (round-off in R is ~1e-15).
+pub const GROWTH_TOL: f64 = 1e-12;
+
+/// y' = λy for complex λ as a real system: dimension 1 for real λ, else
+/// y = (Re, Im) with y' = [[a, −b], [b, a]] y.
+#[derive(Debug, Clone, Copy)]
+pub struct Linear {
+    /// λ.
+    pub lambda: Complex64,
+}
+
+impl Linear {
+    fn complex(&self) -> bool {
+        self.lambda.im != 0.0
+    }
+}
+
+impl OdeSystem for Linear {
+    fn dim(&self) -> usize {
+        if self.complex() { 2 } else { 1 }
+    }
+    fn rhs(&self, _t: f64, y: &[f64], d: &mut [f64]) {
+        let (a, b) = (self.lambda.re, self.lambda.im);
+        if self.complex() {
+            d[0] = a * y[0] - b * y[1];
+            d[1] = b * y[0] + a * y[1];
+        } else {
+            d[0] = a * y[0];
+        }
+    }
+    fn jacobian(&self, _t: f64, _y: &[f64], j: &mut [f64]) -> bool {
+        let (a, b) = (self.lambda.re, self.lambda.im);
+        if self.complex() {
+            // Column-major [[a, −b], [b, a]].
+            j.copy_from_slice(&[a, b, -b, a]);
+        } else {
+            j[0] = a;
+        }
+        true
+    }
+    fn is_linear(&self) -> bool {
+        true
+    }
+}
+
+/// Stability facts of one method.
+#[derive(Debug, Clone, Serialize)]
+pub struct MethodStability {
+    /// Method id.
+    pub id: String,
+    /// Classical order.
+    pub order: u32,
+    /// Implicit method.
+    pub implicit: bool,
+    /// The method exposes R(z).
+    pub has_stability_function: bool,
+    /// Real-axis boundary from R(z): the first z < 0 with |R(z)| > 1;
+    /// `None` if there is none down to −[`SEARCH_LIMIT`].
+    pub real_axis_left: Option<f64>,
+    /// The same boundary found by stepping y' = λy with the method.
+    pub real_axis_left_stepped: Option<f64>,
+    /// Imaginary-axis limit from R(z); `None` if unbounded.
+    pub imag_axis_limit: Option<f64>,
+    /// Measured: |R| ≤ 1 + [`GROWTH_TOL`] on the sampled left half-plane.
+    pub a_stable: bool,
+    /// Measured: A-stable and |R(z)| < 1e-4 at |z| = 1e8 in the left half-plane.
+    pub l_stable: bool,
+    /// |R(−10⁸)|, the behaviour at infinity (0 for L-stable, 1 for the trapezoidal rule).
+    pub r_at_infinity: Option<f64>,
+    /// What the method's documentation claims (`stability_properties`).
+    pub a_stable_claimed: Option<bool>,
+    /// What the method's documentation claims.
+    pub l_stable_claimed: Option<bool>,
+}
+
+/// One stepped point of a Δt sweep.
+#[derive(Debug, Clone, Serialize)]
+pub struct SweepPoint {
+    /// Step size.
+    pub dt: f64,
+    /// z = λΔt, real part.
+    pub z_re: f64,
+    /// z = λΔt, imaginary part.
+    pub z_im: f64,
+    /// Measured per-step growth |yₙ₊₁|/|yₙ| (geometric mean over the run);
+    /// `None` if the run failed.
+    pub growth: Option<f64>,
+    /// |R(z)| from the stability function.
+    pub r_abs: Option<f64>,
+    /// |e^z|, the exact per-step growth.
+    pub exact: f64,
+    /// Why the run failed.
+    pub error: Option<String>,
+}
+
+/// A Δt sweep of one method on one λ.
+#[derive(Debug, Clone, Serialize)]
+pub struct Sweep {
+    /// Method id.
+    pub method: String,
+    /// Case id: `stiff`, `oscillatory`, `growing`, `zero`.
+    pub case: String,
+    /// λ, real part.
+    pub lambda_re: f64,
+    /// λ, imaginary part.
+    pub lambda_im: f64,
+    /// Points, by increasing Δt.
+    pub points: Vec<SweepPoint>,
+    /// Smallest swept Δt at which the method grows although the exact
+    /// solution does not (|e^z| ≤ 1); `None` if it never does.
+    pub first_unstable_dt: Option<f64>,
+}
+
+/// The lecture's forward-Euler example run.
+#[derive(Debug, Clone, Serialize)]
+pub struct FeRun {
+    /// Step size.
+    pub dt: f64,
+    /// Times tₙ.
+    pub t: Vec<f64>,
+    /// yₙ.
+    pub y: Vec<f64>,
+    /// e^{−tₙ}.
+    pub exact: Vec<f64>,
+}
+
+/// Everything the stability study measured.
+#[derive(Debug, Clone, Serialize)]
+pub struct StabilityReport {
+    /// One entry per catalog method.
+    pub methods: Vec<MethodStability>,
+    /// Δt sweeps, per method and case.
+    pub sweeps: Vec<Sweep>,
+    /// The lecture's forward-Euler example (absent if the catalog has no
+    /// `forward_euler`).
+    pub forward_euler_example: Vec<FeRun>,
+    /// How boundaries were searched, in words.
+    pub method_note: String,
+}
+
+/// Sweep resolution.
+#[derive(Debug, Clone, Copy)]
+pub struct Options {
+    /// Ratio between successive |z| in the boundary scans.
+    pub scan_ratio: f64,
+    /// Points per Δt sweep.
+    pub sweep_points: usize,
+    /// Steps per stepped growth measurement.
+    pub steps: usize,
+}
+
+impl Options {
+    /// Full or CI-sized resolution.
+    pub fn new(quick: bool) -> Self {
+        if quick {
+            Options {
+                scan_ratio: 1.1,
+                sweep_points: 9,
+                steps: 4,
+            }
+        } else {
+            Options {
+                scan_ratio: 1.01,
+                sweep_points: 49,
+                steps: 20,
+            }
+        }
+    }
+}
+
+/// Per-step growth of `stepper` on y' = λy with step `dt`, from `steps` steps
+/// of the method itself. The state is rescaled to unit norm after each step
+/// (exact for a linear problem) so the run measures growth without overflow.
+pub fn stepped_growth(
+    stepper: &mut DynStepper,
+    lambda: Complex64,
+    dt: f64,
+    steps: usize,
+) -> Result<f64, OdeError> {
+    let sys = Linear { lambda };
+    let mut y = vec![0.0; sys.dim()];
+    y[0] = 1.0;
+    stepper.reset();
+    let mut log_sum = 0.0;
+    for k in 0..steps {
+        stepper.step(&sys, k as f64 * dt, dt, &mut y)?;
+        let norm = y.iter().map(|v| v * v).sum::<f64>().sqrt();
+        if norm == 0.0 {
+            return Ok(0.0);
+        }
+        log_sum += norm.ln();
+        y.iter_mut().for_each(|v| *v /= norm);
+    }
+    Ok((log_sum / steps as f64).exp())
+}
+
+fn scan_grid(ratio: f64) -> Vec<f64> {
+    let mut v = vec![1e-2];
+    while *v.last().unwrap_or(&1.0) < SEARCH_LIMIT {
+        let next = v[v.len() - 1] * ratio;
+        v.push(next);
+    }
+    v
+}
+
+/// First |z| along direction `dir` (unit complex) where `grows(|z|)`,
+/// refined by bisection; `None` if none up to [`SEARCH_LIMIT`]. `Some(0)` if
+/// it already grows at the first scan point (as forward Euler on the
+/// imaginary axis).
+fn first_growth(grid: &[f64], mut grows: impl FnMut(f64) -> bool) -> Option<f64> {
+    let mut prev = 0.0;
+    for &r in grid {
+        if grows(r) {
+            if prev == 0.0 {
+                return Some(0.0);
+            }
+            return Some(bisect(prev, r, 1e-12, |m| !grows(m)));
+        }
+        prev = r;
+    }
+    None
+}
+
+/// |R(z)| for a method, `None` without R or at a pole.
+pub fn r_abs(m: &DynStepper, z: Complex64) -> Option<f64> {
+    m.stability(z).map(|r| r.norm())
+}
+
+/// Stability facts of one method built from the catalog.
+pub fn analyze_method(
+    catalog: &Catalog,
+    id: &str,
+    opts: &Options,
+) -> Result<MethodStability, StudyError> {
+    let m1 = catalog.build(id, 1)?;
+    let grid = scan_grid(opts.scan_ratio);
+    let has_r = m1.stability(Complex64::new(-0.5, 0.0)).is_some();
+    let grows_r = |z: Complex64| match r_abs(&m1, z) {
+        Some(a) => a > 1.0 + GROWTH_TOL,
+        None => true, // a pole: unbounded growth
+    };
+    let (real_axis_left, imag_axis_limit) = if has_r {
+        (
+            first_growth(&grid, |x| grows_r(Complex64::new(-x, 0.0))).map(|x| -x),
+            first_growth(&grid, |y| grows_r(Complex64::new(0.0, y))),
+        )
+    } else {
+        (None, None)
+    };
+    let mut stepper = catalog.build(id, 1)?;
+    let real_axis_left_stepped = first_growth(&grid, |x| {
+        match stepped_growth(&mut stepper, Complex64::new(-1.0, 0.0), x, opts.steps) {
+            Ok(g) => g > 1.0 + GROWTH_TOL,
+            Err(_) => true,
+        }
+    })
+    .map(|x| -x);
+
+    // A-stability: sample the closed left half-plane on a polar grid.
+    let (a_stable, l_stable, r_inf) = if has_r {
+        let radii = logspace(1e-3, 1e8, 111);
+        let a = radii.iter().all(|&r| {
+            (0..=32).all(|k| {
+                let th = std::f64::consts::FRAC_PI_2 + std::f64::consts::PI * k as f64 / 32.0;
+                !grows_r(Complex64::from_polar(r, th))
+            })
+        });
+        let far = (0..=8).all(|k| {
+            let th = std::f64::consts::FRAC_PI_2 + std::f64::consts::PI * (k as f64 + 0.5) / 9.0;
+            r_abs(&m1, Complex64::from_polar(1e8, th)).is_some_and(|v| v < 1e-4)
+        });
+        (a, a && far, r_abs(&m1, Complex64::new(-1e8, 0.0)))
+    } else {
+        (false, false, None)
+    };
+    let claimed = m1.stability_properties();
+    Ok(MethodStability {
+        id: id.to_string(),
+        order: m1.order(),
+        implicit: m1.is_implicit(),
+        has_stability_function: has_r,
+        real_axis_left,
+        real_axis_left_stepped,
+        imag_axis_limit,
+        a_stable,
+        l_stable,
+        r_at_infinity: r_inf,
+        a_stable_claimed: claimed.map(|c| c.a_stable),
+        l_stable_claimed: claimed.map(|c| c.l_stable),
+    })
+}
+
+/// The four λ cases of the sweeps: (id, λ, Δt range).
+pub fn cases() -> Vec<(&'static str, Complex64, f64, f64)> {
+    vec![
+        ("stiff", Complex64::new(-1000.0, 0.0), 1e-5, 1.0),
+        ("oscillatory", Complex64::new(0.0, 10.0), 1e-3, 10.0),
+        ("growing", Complex64::new(1.0, 0.0), 1e-2, 100.0),
+        ("zero", Complex64::new(0.0, 0.0), 1e-2, 100.0),
+    ]
+}
+
+/// Δt sweep of one method on one case.
+pub fn sweep(
+    catalog: &Catalog,
+    id: &str,
+    case: (&str, Complex64, f64, f64),
+    opts: &Options,
+) -> Result<Sweep, StudyError> {
+    let (name, lambda, a, b) = case;
+    let dim = Linear { lambda }.dim();
+    let mut st = catalog.build(id, dim)?;
+    let probe = catalog.build(id, 1)?;
+    let mut first_unstable_dt = None;
+    let points = logspace(a, b, opts.sweep_points)
+        .into_iter()
+        .map(|dt| {
+            let z = lambda * dt;
+            let exact = z.re.exp();
+            let (growth, error) = match stepped_growth(&mut st, lambda, dt, opts.steps) {
+                Ok(g) => (Some(g), None),
+                Err(e) => (None, Some(e.to_string())),
+            };
+            let bad = growth.is_none_or(|g| g > 1.0 + GROWTH_TOL);
+            if exact <= 1.0 && bad && first_unstable_dt.is_none() {
+                first_unstable_dt = Some(dt);
+            }
+            SweepPoint {
+                dt,
+                z_re: z.re,
+                z_im: z.im,
+                growth,
+                r_abs: r_abs(&probe, z),
+                exact,
+                error,
+            }
+        })
+        .collect();
+    Ok(Sweep {
+        method: id.to_string(),
+        case: name.to_string(),
+        lambda_re: lambda.re,
+        lambda_im: lambda.im,
+        points,
+        first_unstable_dt,
+    })
+}
+
+/// The lecture's example (slide "Example"): forward Euler on y' = −y,
+/// y⁰ = 1, t ∈ [0, 12], with Δt = 0.5 (stable, |1 − 0.5| < 1) and Δt = 3
+/// (unstable, |1 − 3| = 2). The one place a study names a method.
+pub fn forward_euler_example(catalog: &Catalog) -> Result<Vec<FeRun>, StudyError> {
+    if !catalog.ids().any(|i| i == "forward_euler") {
+        return Ok(Vec::new());
+    }
+    let sys = Linear {
+        lambda: Complex64::new(-1.0, 0.0),
+    };
+    [0.5, 3.0]
+        .into_iter()
+        .map(|dt| {
+            let mut st = catalog.build("forward_euler", 1)?;
+            let mut y = [1.0];
+            let (mut t, mut v) = (Vec::new(), Vec::new());
+            integrate_fixed(st.as_mut(), &sys, 0.0, 12.0, dt, &mut y, |ti, yi| {
+                t.push(ti);
+                v.push(yi[0]);
+            })?;
+            let exact = t.iter().map(|ti: &f64| (-ti).exp()).collect();
+            Ok(FeRun {
+                dt,
+                t,
+                y: v,
+                exact,
+            })
+        })
+        .collect()
+}
+
+/// Run the whole stability study on the catalog (parallel over methods;
+/// the results do not depend on the thread count).
+pub fn analyze(catalog: &Catalog, opts: &Options, progress: bool) -> Result<StabilityReport, StudyError> {
+    let ids: Vec<String> = catalog.ids().map(String::from).collect();
+    let cases = cases();
+    let pb = crate::progress::bar(progress, ids.len() * (1 + cases.len()), "stability");
+    let methods = ids
+        .par_iter()
+        .map(|id| {
+            let r = analyze_method(catalog, id, opts);
+            pb.inc(1);
+            r
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    let jobs: Vec<(&String, usize)> = ids
+        .iter()
+        .flat_map(|id| (0..cases.len()).map(move |k| (id, k)))
+        .collect();
+    let sweeps = jobs
+        .par_iter()
+        .map(|(id, k)| {
+            let r = sweep(catalog, id, cases[*k], opts);
+            pb.inc(1);
+            r
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    pb.finish_and_clear();
+    Ok(StabilityReport {
+        methods,
+        sweeps,
+        forward_euler_example: forward_euler_example(catalog)?,
+        method_note: format!(
+            "Boundaries: scan |z| geometrically from 1e-2 by a ratio of {} up to {SEARCH_LIMIT:e}, \
+             bisect the first growth |R| > 1 + {GROWTH_TOL:e} to 1e-12 relative. Stepped: the same \
+             search where the growth factor is measured by {} steps of y' = λy.",
+            opts.scan_ratio, opts.steps
+        ),
+    })
+}
+
+/// Analyse `cfg.catalog`.
+pub fn run(cfg: &Config) -> Result<StabilityReport, StudyError> {
+    analyze(&cfg.catalog, &Options::new(cfg.quick), cfg.progress)
+}
