@@ -14,6 +14,7 @@
 //! ```
 #![warn(missing_docs)]
 
+pub mod convergence;
 pub mod fit;
 pub mod plot;
 pub mod progress;
@@ -124,6 +125,10 @@ pub fn run(study: Study, cfg: &Config) -> Result<Summary, StudyError> {
     if all || study == Study::Stability {
         let r = stability::run(cfg)?;
         sections.push(stability::write(&r, cfg)?);
+    }
+    if all || study == Study::Convergence {
+        let r = convergence::run(cfg)?;
+        sections.push(convergence::write(&r, cfg)?);
     }
     let seconds = t0.elapsed().as_secs_f64();
     if all {

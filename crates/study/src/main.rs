@@ -56,10 +56,6 @@ fn main() -> anyhow::Result<()> {
     };
     let summary = study::run(which, &cfg)
         .with_context(|| format!("writing reports into {}", cli.out.display()))?;
-    println!(
-        "wrote {} in {:.1} s",
-        cli.out.display(),
-        summary.seconds
-    );
+    println!("wrote {} in {:.1} s", cli.out.display(), summary.seconds);
     Ok(())
 }

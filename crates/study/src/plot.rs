@@ -33,7 +33,9 @@ pub fn register_font() -> Result<(), StudyError> {
     REGISTER.call_once(|| {
         for style in [FontStyle::Normal, FontStyle::Bold] {
             if plotters::style::register_font("sans-serif", style, FONT).is_err() {
-                result = Err(StudyError::Plot("shipped DejaVuSans.ttf is not a valid font".into()));
+                result = Err(StudyError::Plot(
+                    "shipped DejaVuSans.ttf is not a valid font".into(),
+                ));
             }
         }
     });
@@ -497,7 +499,10 @@ where
         let inside = |r: &Rect| {
             let c = |a: &Axis, v: f64| v.max(a.min).min(a.max);
             Rectangle::new(
-                [(c(&fig.x, r.x0), c(&fig.y, r.y0)), (c(&fig.x, r.x1), c(&fig.y, r.y1))],
+                [
+                    (c(&fig.x, r.x0), c(&fig.y, r.y0)),
+                    (c(&fig.x, r.x1), c(&fig.y, r.y1)),
+                ],
                 style,
             )
         };
@@ -514,7 +519,9 @@ where
         let style = o.color.c().stroke_width(2);
         chart
             .draw_series(o.segs.iter().filter_map(|s| {
-                let ok = s.iter().all(|&(x, y)| fig.x.contains(x) && fig.y.contains(y));
+                let ok = s
+                    .iter()
+                    .all(|&(x, y)| fig.x.contains(x) && fig.y.contains(y));
                 ok.then(|| PathElement::new(s.to_vec(), style))
             }))
             .map_err(perr)?;
@@ -572,8 +579,7 @@ where
             let top = fig.y.max;
             chart
                 .draw_series(failed.iter().map(|&x| {
-                    EmptyElement::at((x, top))
-                        + Cross::new((0, 5), 5, color.stroke_width(2))
+                    EmptyElement::at((x, top)) + Cross::new((0, 5), 5, color.stroke_width(2))
                 }))
                 .map_err(perr)?;
         }
@@ -605,19 +611,29 @@ where
     let (bx, by) = area.get_base_pixel();
     let mut y0 = py.end - by - 8 - 18 * notes.len() as i32;
     for n in &notes {
-        area.draw_text(n, &("sans-serif", 14).into_font().color(&BLACK), (px.start - bx + 8, y0))
-            .map_err(perr)?;
+        area.draw_text(
+            n,
+            &("sans-serif", 14).into_font().color(&BLACK),
+            (px.start - bx + 8, y0),
+        )
+        .map_err(perr)?;
         y0 += 18;
     }
     Ok(())
 }
 
+/// A polyline in pixel offsets.
+type Pixels = Vec<(i32, i32)>;
+
 /// Marker outline in pixel offsets: (filled polygon, hollow outline).
-fn marker_shape(m: Marker) -> (Vec<(i32, i32)>, Vec<(i32, i32)>) {
+fn marker_shape(m: Marker) -> (Pixels, Pixels) {
     let circle: Vec<(i32, i32)> = (0..=12)
         .map(|k| {
             let a = std::f64::consts::TAU * k as f64 / 12.0;
-            ((4.5 * a.cos()).round() as i32, (4.5 * a.sin()).round() as i32)
+            (
+                (4.5 * a.cos()).round() as i32,
+                (4.5 * a.sin()).round() as i32,
+            )
         })
         .collect();
     let square = vec![(-4, -4), (4, -4), (4, 4), (-4, 4), (-4, -4)];

@@ -9,8 +9,8 @@ pub fn bar(visible: bool, len: usize, what: &str) -> ProgressBar {
         return ProgressBar::hidden();
     }
     let pb = ProgressBar::new(len as u64);
-    if let Ok(style) =
-        ProgressStyle::with_template("{msg:>28} [{bar:40}] {pos}/{len} {elapsed}").map(|s| s.progress_chars("=> "))
+    if let Ok(style) = ProgressStyle::with_template("{msg:>28} [{bar:40}] {pos}/{len} {elapsed}")
+        .map(|s| s.progress_chars("=> "))
     {
         pb.set_style(style);
     }

@@ -401,19 +401,18 @@ pub fn forward_euler_example(catalog: &Catalog) -> Result<Vec<FeRun>, StudyError
                 v.push(yi[0]);
             })?;
             let exact = t.iter().map(|ti: &f64| (-ti).exp()).collect();
-            Ok(FeRun {
-                dt,
-                t,
-                y: v,
-                exact,
-            })
+            Ok(FeRun { dt, t, y: v, exact })
         })
         .collect()
 }
 
 /// Run the whole stability study on the catalog (parallel over methods;
 /// the results do not depend on the thread count).
-pub fn analyze(catalog: &Catalog, opts: &Options, progress: bool) -> Result<StabilityReport, StudyError> {
+pub fn analyze(
+    catalog: &Catalog,
+    opts: &Options,
+    progress: bool,
+) -> Result<StabilityReport, StudyError> {
     let ids: Vec<String> = catalog.ids().map(String::from).collect();
     let cases = cases();
     let pb = crate::progress::bar(progress, ids.len() * (1 + cases.len()), "stability");

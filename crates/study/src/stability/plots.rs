@@ -5,7 +5,9 @@ use std::fmt::Write as _;
 use num_complex::Complex64;
 
 use super::{MethodStability, StabilityReport, Sweep, r_abs};
-use crate::plot::{Axis, BLACK_RGB, Figure, Fill, Legend, Page, Rgb, Segments, Series, region, save_page};
+use crate::plot::{
+    Axis, BLACK_RGB, Figure, Fill, Legend, Page, Rgb, Segments, Series, region, save_page,
+};
 use crate::report::{Section, opt};
 use crate::{Config, StudyError};
 
@@ -141,7 +143,8 @@ fn method_sweep_figure(id: &str, sweeps: &[&Sweep]) -> Figure {
     );
     for (i, sw) in sweeps.iter().enumerate() {
         let (color, marker) = crate::plot::style_for(i);
-        let mut meas = Series::indexed(i, sweep_label(&sw.case, sw.lambda_re, sw.lambda_im), vec![]);
+        let mut meas =
+            Series::indexed(i, sweep_label(&sw.case, sw.lambda_re, sw.lambda_im), vec![]);
         meas.color = color;
         meas.marker = marker;
         meas.line = false;
@@ -169,12 +172,24 @@ fn method_sweep_figure(id: &str, sweeps: &[&Sweep]) -> Figure {
 fn case_overview_figure(case: &str, sweeps: &[&Sweep]) -> Figure {
     let first = sweeps[0];
     let mut fig = Figure::new(
-        format!("Δt sweep, {}", sweep_label(case, first.lambda_re, first.lambda_im)),
-        Axis::log("Δt·|λ|  (Δt for λ = 0)", sx(first, first.points[0].dt).max(1e-3), 1e3),
+        format!(
+            "Δt sweep, {}",
+            sweep_label(case, first.lambda_re, first.lambda_im)
+        ),
+        Axis::log(
+            "Δt·|λ|  (Δt for λ = 0)",
+            sx(first, first.points[0].dt).max(1e-3),
+            1e3,
+        ),
         growth_axis(),
     );
-    let exact: Vec<(f64, f64)> = first.points.iter().map(|p| (sx(first, p.dt), p.exact)).collect();
-    fig.series.push(Series::line("exact |e^z|", BLACK_RGB, exact).dashed());
+    let exact: Vec<(f64, f64)> = first
+        .points
+        .iter()
+        .map(|p| (sx(first, p.dt), p.exact))
+        .collect();
+    fig.series
+        .push(Series::line("exact |e^z|", BLACK_RGB, exact).dashed());
     for (i, sw) in sweeps.iter().enumerate() {
         let mut s = Series::indexed(i, sw.method.clone(), vec![]);
         for p in &sw.points {
@@ -208,7 +223,8 @@ fn fe_figures(r: &StabilityReport) -> Vec<Figure> {
                 Axis::lin("t", 0.0, 12.0),
                 Axis::lin_fit("y", run.y.iter().copied().chain([0.0, 1.0])),
             );
-            fig.series.push(Series::line("exact e^(−t)", BLACK_RGB, fine).dashed());
+            fig.series
+                .push(Series::line("exact e^(−t)", BLACK_RGB, fine).dashed());
             fig.series.push(Series::indexed(
                 0,
                 format!("forward Euler, yⁿ = (1 − {})ⁿ", run.dt),
@@ -223,15 +239,25 @@ fn fe_figures(r: &StabilityReport) -> Vec<Figure> {
 pub fn write(r: &StabilityReport, cfg: &Config) -> Result<Section, StudyError> {
     let dir = cfg.out.join("stability");
     std::fs::create_dir_all(&dir)?;
-    std::fs::write(cfg.out.join("stability.json"), serde_json::to_string_pretty(r)?)?;
+    std::fs::write(
+        cfg.out.join("stability.json"),
+        serde_json::to_string_pretty(r)?,
+    )?;
     let n = if cfg.quick { 60 } else { 260 };
     let cat = &cfg.catalog;
-    let with_r: Vec<&MethodStability> = r.methods.iter().filter(|m| m.has_stability_function).collect();
+    let with_r: Vec<&MethodStability> = r
+        .methods
+        .iter()
+        .filter(|m| m.has_stability_function)
+        .collect();
 
     // Overview: one shared window around every bounded region.
     let big = with_r
         .iter()
-        .filter_map(|m| m.real_axis_left.map(|l| l.abs().max(m.imag_axis_limit.unwrap_or(0.0))))
+        .filter_map(|m| {
+            m.real_axis_left
+                .map(|l| l.abs().max(m.imag_axis_limit.unwrap_or(0.0)))
+        })
         .fold(3.0, f64::max);
     let shared = ((-1.3 * big, 0.7 * big), (-1.15 * big, 1.15 * big));
     let pb = crate::progress::bar(cfg.progress, with_r.len() * 2 + 3, "stability plots");
@@ -243,8 +269,16 @@ pub fn write(r: &StabilityReport, cfg: &Config) -> Result<Section, StudyError> {
     }
     let cols = 3.min(regions.len().max(1));
     if !regions.is_empty() {
-        save_page(&Page::grid(regions, cols, (520, 480)), &dir, "regions_overview")?;
-        save_page(&Page::grid(stars, cols, (520, 480)), &dir, "order_stars_overview")?;
+        save_page(
+            &Page::grid(regions, cols, (520, 480)),
+            &dir,
+            "regions_overview",
+        )?;
+        save_page(
+            &Page::grid(stars, cols, (520, 480)),
+            &dir,
+            "order_stars_overview",
+        )?;
     }
     pb.inc(2);
     for m in &r.methods {
@@ -269,10 +303,18 @@ pub fn write(r: &StabilityReport, cfg: &Config) -> Result<Section, StudyError> {
             case_figs.push(case_overview_figure(case, &sws));
         }
     }
-    save_page(&Page::grid(case_figs, 2, (720, 560)), &dir, "sweeps_overview")?;
+    save_page(
+        &Page::grid(case_figs, 2, (720, 560)),
+        &dir,
+        "sweeps_overview",
+    )?;
     let fe = fe_figures(r);
     if !fe.is_empty() {
-        save_page(&Page::grid(fe, 2, (680, 480)), &dir, "forward_euler_example")?;
+        save_page(
+            &Page::grid(fe, 2, (680, 480)),
+            &dir,
+            "forward_euler_example",
+        )?;
     }
     pb.finish_and_clear();
     Ok(section(r))
@@ -365,8 +407,14 @@ fn section(r: &StabilityReport) -> Section {
          answer to an ill-posed problem is not a correct one; on λ = 0 every consistent \
          method keeps y exactly constant (R(0) = 1), but nothing damps a perturbation.\n"
     );
-    let _ = writeln!(b, "First swept Δt at which each method grows though the exact solution does not:\n");
-    let _ = writeln!(b, "| method | stiff λ = −1000 | oscillatory λ = 10i |\n|---|---|---|");
+    let _ = writeln!(
+        b,
+        "First swept Δt at which each method grows though the exact solution does not:\n"
+    );
+    let _ = writeln!(
+        b,
+        "| method | stiff λ = −1000 | oscillatory λ = 10i |\n|---|---|---|"
+    );
     let mut ids: Vec<&str> = r.methods.iter().map(|m| m.id.as_str()).collect();
     ids.dedup();
     for id in ids {
@@ -378,7 +426,10 @@ fn section(r: &StabilityReport) -> Section {
         };
         let _ = writeln!(b, "| `{id}` | {} | {} |", f("stiff"), f("oscillatory"));
     }
-    let _ = writeln!(b, "\nPer method (region, order star and sweep side by side):\n");
+    let _ = writeln!(
+        b,
+        "\nPer method (region, order star and sweep side by side):\n"
+    );
     for m in &r.methods {
         let _ = writeln!(b, "- [`{0}`](stability/{0}.png)", m.id);
     }

@@ -1,0 +1,252 @@
+//! The studies' contracts and their agreement with theory.
+//!
+//! Expected values come from theory: forward Euler's real-axis boundary −2
+//! (|1 + z| = 1), RK4's −2.785293563 (the real root of
+//! 1 + x + x²/2 + x³/6 + x⁴/24 = −1, Hairer–Wanner II Table IV.2.1),
+//! SSP RK3's imaginary-axis limit √3 and RK4's 2√2, and the classical order p
+//! of each method.
+
+use std::path::PathBuf;
+
+use ode::{Catalog, Tableau};
+use serde_json::Value;
+use study::{Config, Study, convergence, stability};
+
+fn temp_dir(tag: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("odelab-study-{tag}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    d
+}
+
+fn read(path: PathBuf) -> Value {
+    let text = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    serde_json::from_str(&text).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+}
+
+/// Kutta's third-order method (Hairer–Nørsett–Wanner I, Table II.1.1):
+/// c = (0, ½, 1), a₂₁ = ½, a₃₁ = −1, a₃₂ = 2, b = (⅙, ⅔, ⅙). Like every
+/// 3-stage order-3 method, R(z) = 1 + z + z²/2 + z³/6.
+fn kutta3() -> Tableau {
+    Tableau::new(
+        "kutta3_test",
+        3,
+        vec![
+            vec![0.0, 0.0, 0.0],
+            vec![0.5, 0.0, 0.0],
+            vec![-1.0, 2.0, 0.0],
+        ],
+        vec![1.0 / 6.0, 2.0 / 3.0, 1.0 / 6.0],
+        vec![0.0, 0.5, 1.0],
+    )
+    .expect("Kutta's tableau is valid")
+}
+
+#[test]
+fn quick_all_writes_every_contract_file_with_every_method() {
+    let out = temp_dir("all");
+    let mut cfg = Config::new(out.clone());
+    cfg.quick = true;
+    let summary = study::run(Study::All, &cfg).expect("study all --quick runs");
+    assert!(summary.seconds > 0.0);
+    assert!(out.join("README.md").is_file());
+    let ids: Vec<String> = Catalog::standard().ids().map(String::from).collect();
+
+    let st = read(out.join("stability.json"));
+    let methods = st["methods"].as_array().expect("methods array");
+    for id in &ids {
+        let m = methods
+            .iter()
+            .find(|m| m["id"] == id.as_str())
+            .unwrap_or_else(|| panic!("{id} missing from stability.json"));
+        for key in [
+            "id",
+            "order",
+            "implicit",
+            "real_axis_left",
+            "real_axis_left_stepped",
+            "imag_axis_limit",
+            "a_stable",
+            "l_stable",
+        ] {
+            assert!(m.get(key).is_some(), "{id}: key {key} missing");
+        }
+        assert!(out.join("stability").join(format!("{id}.png")).is_file());
+        assert!(out.join("stability").join(format!("{id}.svg")).is_file());
+    }
+
+    let cv = read(out.join("convergence.json"));
+    let runs = cv["runs"].as_array().expect("runs array");
+    for id in &ids {
+        let mine: Vec<&Value> = runs.iter().filter(|r| r["method"] == id.as_str()).collect();
+        assert!(!mine.is_empty(), "{id} missing from convergence.json");
+        for r in mine {
+            for key in [
+                "method",
+                "problem",
+                "dts",
+                "errors",
+                "fitted_order",
+                "expected_order",
+            ] {
+                assert!(r.get(key).is_some(), "{id}: key {key} missing");
+            }
+            assert_eq!(
+                r["dts"].as_array().map(Vec::len),
+                r["errors"].as_array().map(Vec::len)
+            );
+        }
+    }
+    let _ = std::fs::remove_dir_all(&out);
+}
+
+#[test]
+fn stability_boundaries_agree_with_theory() {
+    let cat = Catalog::standard();
+    let opts = stability::Options::new(false);
+    let fe = stability::analyze_method(&cat, "forward_euler", &opts).unwrap();
+    assert!((fe.real_axis_left.unwrap() + 2.0).abs() < 1e-9, "{fe:?}");
+    assert!(
+        (fe.real_axis_left_stepped.unwrap() + 2.0).abs() < 1e-9,
+        "{fe:?}"
+    );
+    assert_eq!(fe.imag_axis_limit, Some(0.0));
+
+    let rk4 = stability::analyze_method(&cat, "rk4", &opts).unwrap();
+    assert!(
+        (rk4.real_axis_left.unwrap() + 2.785_293_563).abs() < 1e-6,
+        "{rk4:?}"
+    );
+    assert!(
+        (rk4.real_axis_left_stepped.unwrap() + 2.785_293_563).abs() < 1e-6,
+        "{rk4:?}"
+    );
+    assert!(
+        (rk4.imag_axis_limit.unwrap() - 8f64.sqrt()).abs() < 1e-6,
+        "{rk4:?}"
+    );
+
+    let rk3 = stability::analyze_method(&cat, "ssp_rk3", &opts).unwrap();
+    assert!(
+        (rk3.imag_axis_limit.unwrap() - 3f64.sqrt()).abs() < 1e-6,
+        "{rk3:?}"
+    );
+
+    // Every method: the stepped boundary equals the one from R(z), and a
+    // method measured A-stable has no boundary at all.
+    for id in cat.ids() {
+        let m = stability::analyze_method(&cat, id, &opts).unwrap();
+        match (m.real_axis_left, m.real_axis_left_stepped) {
+            (Some(a), Some(b)) => assert!((a - b).abs() < 1e-6 * a.abs(), "{m:?}"),
+            (a, b) => assert_eq!(a.is_none(), b.is_none(), "{m:?}"),
+        }
+        if m.a_stable {
+            assert_eq!(m.real_axis_left, None, "{m:?}");
+            assert_eq!(m.real_axis_left_stepped, None, "{m:?}");
+            assert_eq!(m.imag_axis_limit, None, "{m:?}");
+        }
+        if let Some(claim) = m.a_stable_claimed {
+            assert_eq!(
+                claim, m.a_stable,
+                "{id}: claimed A-stability disagrees with R(z)"
+            );
+        }
+    }
+}
+
+#[test]
+fn forward_euler_example_matches_the_lecture() {
+    let ex = stability::forward_euler_example(&Catalog::standard()).unwrap();
+    let stable = ex.iter().find(|r| r.dt == 0.5).unwrap();
+    let unstable = ex.iter().find(|r| r.dt == 3.0).unwrap();
+    // yⁿ = (1 − Δt)ⁿ.
+    for (n, y) in stable.y.iter().enumerate() {
+        assert!((y - 0.5f64.powi(n as i32)).abs() < 1e-15);
+    }
+    for (n, y) in unstable.y.iter().enumerate() {
+        assert_eq!(*y, (-2f64).powi(n as i32));
+    }
+}
+
+#[test]
+fn fitted_orders_agree_with_theory() {
+    let r = convergence::analyze(
+        &Catalog::standard(),
+        &convergence::Options::new(false),
+        false,
+    )
+    .unwrap();
+    let mut checked = 0;
+    for run in &r.runs {
+        // Kepler with e = 0.5: RK4's local slopes still drift (4.45 → 4.1)
+        // at errors near 1e-9, measured; stiff problems show order reduction
+        // or explicit instability by design. Both are in the report.
+        if run.stiff || run.problem == "kepler" {
+            continue;
+        }
+        let Some(p) = run.fitted_order else { continue };
+        assert!(run.fit_points.len() >= 5);
+        assert!(
+            (p - run.expected_order as f64).abs() <= 0.1,
+            "{} on {}: fitted {p}, expected {}",
+            run.method,
+            run.problem,
+            run.expected_order
+        );
+        checked += 1;
+    }
+    // Every method must have been checked on at least three problems.
+    for id in Catalog::standard().ids() {
+        let n = r
+            .runs
+            .iter()
+            .filter(|x| {
+                x.method == id && !x.stiff && x.problem != "kepler" && x.fitted_order.is_some()
+            })
+            .count();
+        assert!(n >= 3, "{id}: only {n} problems gave a fitted order");
+    }
+    assert!(checked > 0);
+}
+
+#[test]
+fn a_registered_tableau_appears_in_the_studies() {
+    let mut cat = Catalog::standard();
+    cat.register_tableau(kutta3()).unwrap();
+    let opts = stability::Options::new(true);
+    let st = stability::analyze(&cat, &opts, false).unwrap();
+    let m = st
+        .methods
+        .iter()
+        .find(|m| m.id == "kutta3_test")
+        .expect("registered method in the stability study");
+    // Same R(z) as SSP RK3: boundary −2.5127.
+    assert!(
+        (m.real_axis_left.unwrap() + 2.512_745_3).abs() < 1e-6,
+        "{m:?}"
+    );
+    assert!(st.sweeps.iter().any(|s| s.method == "kutta3_test"));
+
+    let cv = convergence::analyze(&cat, &convergence::Options::new(false), false).unwrap();
+    let run = cv
+        .runs
+        .iter()
+        .find(|r| r.method == "kutta3_test" && r.problem == "riccati_manufactured")
+        .expect("registered method in the convergence study");
+    assert!((run.fitted_order.unwrap() - 3.0).abs() <= 0.1, "{run:?}");
+
+    let out = temp_dir("registered");
+    let mut cfg = Config::new(out.clone());
+    cfg.quick = true;
+    cfg.catalog = cat;
+    study::run(Study::Stability, &cfg).unwrap();
+    let json = read(out.join("stability.json"));
+    assert!(
+        json["methods"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .any(|m| m["id"] == "kutta3_test")
+    );
+    assert!(out.join("stability/kutta3_test.png").is_file());
+    let _ = std::fs::remove_dir_all(&out);
+}
