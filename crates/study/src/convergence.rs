@@ -82,7 +82,7 @@ impl Options {
         } else {
             Options {
                 n0: 8,
-                work_cap: 2_000_000,
+                work_cap: 1_000_000,
             }
         }
     }
@@ -161,9 +161,7 @@ pub fn run_one(
         }
         k += 1;
     }
-    let fit_points: Vec<usize> = (0..dts.len())
-        .filter(|&i| errors[i].is_some_and(|e| e >= WINDOW.0 && e <= WINDOW.1))
-        .collect();
+    let fit_points = crate::fit::fine_window(&errors, WINDOW);
     let fitted_order = if fit_points.len() >= MIN_POINTS {
         let x: Vec<f64> = fit_points.iter().map(|&i| dts[i]).collect();
         let y: Vec<f64> = fit_points.iter().filter_map(|&i| errors[i]).collect();

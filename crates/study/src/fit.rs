@@ -53,3 +53,31 @@ pub fn bisect(mut a: f64, mut b: f64, tol: f64, mut good: impl FnMut(f64) -> boo
     }
     0.5 * (a + b)
 }
+
+/// Indices of the asymptotic fit window: starting from the finest step
+/// (the end of `errs`), the contiguous run of successful points whose error
+/// lies in `window`, skipping only points below the floor at the very end.
+/// Contiguity keeps a coarse point whose error happens to pass through the
+/// window (a sign change of the error) out of the fit.
+///
+/// ```
+/// let e = [Some(1.0), Some(1e-4), Some(1e-2), Some(1e-3), Some(1e-4), Some(1e-13)];
+/// assert_eq!(study::fit::fine_window(&e, (1e-10, 1e-2)), vec![2, 3, 4]);
+/// ```
+pub fn fine_window(errs: &[Option<f64>], window: (f64, f64)) -> Vec<usize> {
+    let mut out = Vec::new();
+    let mut started = false;
+    for i in (0..errs.len()).rev() {
+        match errs[i] {
+            Some(e) if e >= window.0 && e <= window.1 => {
+                started = true;
+                out.push(i);
+            }
+            Some(e) if !started && e < window.0 => {}
+            _ if started => break,
+            _ => {}
+        }
+    }
+    out.reverse();
+    out
+}

@@ -16,6 +16,7 @@
 
 pub mod convergence;
 pub mod fit;
+pub mod newmark;
 pub mod plot;
 pub mod progress;
 pub mod report;
@@ -25,6 +26,7 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 use ode::Catalog;
+use ode::mechanical::MechEntry;
 use thiserror::Error;
 
 /// Errors of the study runner (plotting and I/O; numerical failures inside a
@@ -77,6 +79,8 @@ pub struct Config {
     pub progress: bool,
     /// The first-order methods to study.
     pub catalog: Catalog,
+    /// The second-order (mechanical) schemes to study.
+    pub mechanical: Vec<MechEntry>,
 }
 
 impl Config {
@@ -87,6 +91,7 @@ impl Config {
             quick: false,
             progress: false,
             catalog: Catalog::standard(),
+            mechanical: ode::mechanical::catalog(),
         }
     }
 
@@ -99,7 +104,8 @@ impl Config {
                 c.register(&e.id, e.family, move |n| b(n));
             }
         }
-        if c.entries().is_empty() {
+        self.mechanical.retain(|e| ids.iter().any(|i| i == e.id));
+        if c.entries().is_empty() && self.mechanical.is_empty() {
             return Err(StudyError::NoMethods(ids.to_vec()));
         }
         self.catalog = c;
@@ -129,6 +135,10 @@ pub fn run(study: Study, cfg: &Config) -> Result<Summary, StudyError> {
     if all || study == Study::Convergence {
         let r = convergence::run(cfg)?;
         sections.push(convergence::write(&r, cfg)?);
+    }
+    if all || study == Study::Newmark {
+        let r = newmark::run(cfg)?;
+        sections.push(newmark::write(&r, cfg)?);
     }
     let seconds = t0.elapsed().as_secs_f64();
     if all {

@@ -197,6 +197,8 @@ pub struct Series {
     /// x positions where the computation failed (blew up, diverged, exceeded
     /// its budget); drawn as crosses on the chart's top edge.
     pub failed: Vec<f64>,
+    /// Draw a marker on every n-th point only (dense curves).
+    pub marker_every: usize,
 }
 
 impl Series {
@@ -211,6 +213,7 @@ impl Series {
             dashed: false,
             points,
             failed: Vec::new(),
+            marker_every: 1,
         }
     }
     /// A plain line (no markers).
@@ -223,6 +226,7 @@ impl Series {
             dashed: false,
             points,
             failed: Vec::new(),
+            marker_every: 1,
         }
     }
     /// Make the line dashed.
@@ -417,7 +421,8 @@ fn draw_page<DB: DrawingBackend>(
 /// Tick labels: plain decimals in a readable range, powers of ten otherwise.
 pub fn tick(v: f64) -> String {
     let a = v.abs();
-    if v == 0.0 {
+    // Mesh lines at 0 come out as ±1e-17 from accumulated steps.
+    if a < 1e-12 {
         "0".into()
     } else if (1e-3..1e4).contains(&a) {
         let s = format!("{v:.3}");
@@ -550,7 +555,7 @@ where
         let (fs, ss) = (color.filled(), color.stroke_width(2));
         let (filled, hollow) = marker_shape(s.marker);
         let anno = chart
-            .draw_series(pts.iter().map(|&p| {
+            .draw_series(pts.iter().step_by(s.marker_every.max(1)).map(|&p| {
                 EmptyElement::at(p)
                     + Polygon::new(filled.clone(), fs)
                     + PathElement::new(hollow.clone(), ss)
