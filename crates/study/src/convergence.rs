@@ -23,7 +23,10 @@ use ode::problems::Problem;
 use ode::{Catalog, integrate_fixed};
 
 /// Error window used for the fit: (floor, ceiling).
-pub const WINDOW: (f64, f64) = (1e-10, 1e-4);
+pub const WINDOW: (f64, f64) = (1e-12, 1e-4);
+
+/// Largest difference of the half-window slopes of an asymptotic fit.
+pub const ASYMPTOTIC_TOL: f64 = 0.15;
 
 /// Minimum number of points for a fitted order (the project rule: ≥ 5 step sizes).
 pub const MIN_POINTS: usize = 5;
@@ -48,6 +51,15 @@ pub struct Run {
     pub expected_order: u32,
     /// Indices into `dts` used for the fit.
     pub fit_points: Vec<usize>,
+    /// Least-squares slopes over the coarse and the fine half of the fit
+    /// points (with at least 6 points).
+    pub half_slopes: Option<(f64, f64)>,
+    /// The fit window is a straight line: both half slopes agree within
+    /// [`ASYMPTOTIC_TOL`]. Where they do not, the errors are not yet in the
+    /// asymptotic regime (a small leading error constant, as for DOPRI5) or
+    /// sit on a solver-tolerance floor, and the fitted order is not the
+    /// method's order.
+    pub asymptotic: bool,
     /// The problem is stiff (order reduction and explicit blow-ups expected).
     pub stiff: bool,
 }
@@ -76,13 +88,13 @@ impl Options {
     pub fn new(quick: bool) -> Self {
         if quick {
             Options {
-                n0: 8,
+                n0: 2,
                 work_cap: 40_000,
             }
         } else {
             Options {
-                n0: 8,
-                work_cap: 1_000_000,
+                n0: 2,
+                work_cap: 500_000,
             }
         }
     }
@@ -138,9 +150,18 @@ pub fn run_one(
     let mut dts = Vec::new();
     let mut errors = Vec::new();
     let mut failures = Vec::new();
+    // Error falls by 2^(p/m) per point: about a factor 4 for high orders,
+    // so the fit window holds enough points whatever the order.
+    let per_octave = (order as f64 / 2.0).max(2.0);
     let mut k = 0;
+    let mut last_n = 0;
     loop {
-        let n = (opts.n0 as f64 * 2f64.powf(k as f64 / 2.0)).round() as usize;
+        let n = (opts.n0 as f64 * 2f64.powf(k as f64 / per_octave)).round() as usize;
+        k += 1;
+        if n == last_n {
+            continue;
+        }
+        last_n = n;
         if n * p.dim() > opts.work_cap {
             break;
         }
@@ -150,7 +171,7 @@ pub fn run_one(
                 errors.push(Some(e));
                 failures.push(None);
                 // Past the floor nothing more is learnt.
-                if e < 0.1 * WINDOW.0 {
+                if e < WINDOW.0 {
                     break;
                 }
             }
@@ -159,9 +180,8 @@ pub fn run_one(
                 failures.push(Some(e));
             }
         }
-        k += 1;
     }
-    let fit_points = crate::fit::fine_window(&errors, WINDOW);
+    let fit_points = crate::fit::falling_window(&dts, &errors, WINDOW.1, WINDOW.0, order as f64);
     let fitted_order = if fit_points.len() >= MIN_POINTS {
         let x: Vec<f64> = fit_points.iter().map(|&i| dts[i]).collect();
         let y: Vec<f64> = fit_points.iter().filter_map(|&i| errors[i]).collect();
@@ -169,7 +189,22 @@ pub fn run_one(
     } else {
         None
     };
+    let slope_of = |idx: &[usize]| {
+        let x: Vec<f64> = idx.iter().map(|&i| dts[i]).collect();
+        let y: Vec<f64> = idx.iter().filter_map(|&i| errors[i]).collect();
+        loglog_slope(&x, &y)
+    };
+    let half_slopes = if fit_points.len() >= 6 {
+        let h = fit_points.len() / 2;
+        slope_of(&fit_points[..h]).zip(slope_of(&fit_points[h..]))
+    } else {
+        None
+    };
+    let asymptotic =
+        fitted_order.is_some() && half_slopes.is_some_and(|(a, b)| (a - b).abs() <= ASYMPTOTIC_TOL);
     Ok(Run {
+        half_slopes,
+        asymptotic,
         method: method.to_string(),
         problem: p.name().to_string(),
         dts,
@@ -279,12 +314,17 @@ pub fn write(r: &ConvergenceReport, cfg: &Config) -> Result<Section, StudyError>
     let _ = writeln!(
         b,
         "**What was run.** Every method on every problem of the standard set that has an exact \
-         solution, with fixed steps Δt = (t₁ − t₀)/N, N = 8·2^(k/2). A method of order p has \
+         solution, with fixed steps Δt = (t₁ − t₀)/N, N = 2·2^(k/m), m = max(2, p/2) (so the error falls by about 2^(p/m) ≤ 4 per point whatever the order), up to N·dim ≤ 5·10⁵. A method of order p has \
          global error ≈ C·Δtᵖ (slide *Forward Euler: Accuracy*: O(Δt²) per step × O(1/Δt) \
          steps), a straight line of slope p on log-log axes. The fitted order is the \
-         least-squares slope over the points with error in [{:e}, {:e}] (at least {MIN_POINTS}), \
-         i.e. above the round-off and Newton-tolerance floor and below the pre-asymptotic \
-         regime; the dashed line beside each curve has the theoretical slope.\n",
+         least-squares slope over the points from the first with error ≤ {1:e} on, as long as the \
+         error keeps falling at least at half the expected rate and stays ≥ {0:e} (at least \
+         {MIN_POINTS} points): the window ends at round-off or at an implicit method's Newton \
+         tolerance floor; the dashed line beside each curve has the theoretical slope. A fit counts as \
+         asymptotic when the slopes of its coarse and fine halves agree within {ASYMPTOTIC_TOL}; \
+         otherwise the fitted number is reported but is not the method's order (DOPRI5's \
+         principal error constant is so small that its error falls like Δt⁶ down to round-off \
+         on some problems; RK4 on Kepler's e = 0.5 orbit is still pre-asymptotic at 1e-9).\n",
         WINDOW.0, WINDOW.1
     );
     for prob in &problems {

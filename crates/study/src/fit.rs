@@ -61,8 +61,8 @@ pub fn bisect(mut a: f64, mut b: f64, tol: f64, mut good: impl FnMut(f64) -> boo
 /// window (a sign change of the error) out of the fit.
 ///
 /// ```
-/// let e = [Some(1.0), Some(1e-4), Some(1e-2), Some(1e-3), Some(1e-4), Some(1e-13)];
-/// assert_eq!(study::fit::fine_window(&e, (1e-10, 1e-2)), vec![2, 3, 4]);
+/// let e = [Some(1.0), Some(1e-4), Some(1.0), Some(1e-3), Some(1e-4), Some(1e-13)];
+/// assert_eq!(study::fit::fine_window(&e, (1e-10, 1e-2)), vec![3, 4]);
 /// ```
 pub fn fine_window(errs: &[Option<f64>], window: (f64, f64)) -> Vec<usize> {
     let mut out = Vec::new();
@@ -79,5 +79,43 @@ pub fn fine_window(errs: &[Option<f64>], window: (f64, f64)) -> Vec<usize> {
         }
     }
     out.reverse();
+    out
+}
+
+/// Indices of the fit window of a convergence sweep (`dts` decreasing):
+/// from the first point with error ≤ `ceiling`, the contiguous run of points
+/// that keep falling at least at half the expected rate (local slope
+/// ≥ p/2) and stay ≥ `floor`. The run ends where the error stops falling —
+/// at round-off, or at the tolerance floor of an implicit method's Newton
+/// solve — so those points never bend the fit.
+///
+/// ```
+/// let h = [0.4, 0.2, 0.1, 0.05, 0.025, 0.0125];
+/// let e = [Some(4e-3), Some(1e-3), Some(2.5e-4), Some(6.25e-5), Some(5e-5), Some(6e-5)];
+/// assert_eq!(study::fit::falling_window(&h, &e, 1e-3, 1e-12, 2.0), vec![1, 2, 3]);
+/// ```
+pub fn falling_window(
+    dts: &[f64],
+    errs: &[Option<f64>],
+    ceiling: f64,
+    floor: f64,
+    p: f64,
+) -> Vec<usize> {
+    let Some(start) =
+        (0..errs.len()).find(|&i| errs[i].is_some_and(|e| e <= ceiling && e >= floor))
+    else {
+        return Vec::new();
+    };
+    let mut out = vec![start];
+    for i in start + 1..errs.len() {
+        let (Some(e0), Some(e1)) = (errs[i - 1], errs[i]) else {
+            break;
+        };
+        let slope = (e0 / e1).ln() / (dts[i - 1] / dts[i]).ln();
+        if e1 < floor || !(slope >= 0.5 * p) {
+            break;
+        }
+        out.push(i);
+    }
     out
 }

@@ -104,6 +104,12 @@ impl Config {
                 c.register(&e.id, e.family, move |n| b(n));
             }
         }
+        for e in self.catalog.adaptive_entries() {
+            if ids.iter().any(|i| i == &e.id) {
+                let b = e.build.clone();
+                c.register_adaptive(&e.id, move |n| b(n));
+            }
+        }
         self.mechanical.retain(|e| ids.iter().any(|i| i == e.id));
         if c.entries().is_empty() && self.mechanical.is_empty() {
             return Err(StudyError::NoMethods(ids.to_vec()));
