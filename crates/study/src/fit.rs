@@ -112,7 +112,8 @@ pub fn falling_window(
             break;
         };
         let slope = (e0 / e1).ln() / (dts[i - 1] / dts[i]).ln();
-        if e1 < floor || !(slope >= 0.5 * p) {
+        // NaN slope (zero errors) ends the window too.
+        if e1 < floor || slope.is_nan() || slope < 0.5 * p {
             break;
         }
         out.push(i);
