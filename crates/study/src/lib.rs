@@ -20,7 +20,9 @@ pub mod newmark;
 pub mod plot;
 pub mod progress;
 pub mod report;
+pub mod scenes;
 pub mod stability;
+pub mod work_precision;
 
 use std::path::PathBuf;
 use std::time::Instant;
@@ -142,9 +144,17 @@ pub fn run(study: Study, cfg: &Config) -> Result<Summary, StudyError> {
         let r = convergence::run(cfg)?;
         sections.push(convergence::write(&r, cfg)?);
     }
+    if all || study == Study::WorkPrecision {
+        let r = work_precision::run(cfg)?;
+        sections.push(work_precision::write(&r, cfg)?);
+    }
     if all || study == Study::Newmark {
         let r = newmark::run(cfg)?;
         sections.push(newmark::write(&r, cfg)?);
+    }
+    if all || study == Study::Scenes {
+        let r = scenes::run(cfg)?;
+        sections.push(scenes::write(&r, cfg)?);
     }
     let seconds = t0.elapsed().as_secs_f64();
     if all {

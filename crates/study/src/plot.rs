@@ -418,11 +418,16 @@ fn draw_page<DB: DrawingBackend>(
     Ok(())
 }
 
+/// Tick labels of a linear axis: as [`tick`], with round-off around zero
+/// (mesh lines at ±1e-17 from accumulated steps) shown as 0.
+pub fn tick_lin(v: f64) -> String {
+    if v.abs() < 1e-12 { "0".into() } else { tick(v) }
+}
+
 /// Tick labels: plain decimals in a readable range, powers of ten otherwise.
 pub fn tick(v: f64) -> String {
     let a = v.abs();
-    // Mesh lines at 0 come out as ±1e-17 from accumulated steps.
-    if a < 1e-12 {
+    if v == 0.0 {
         "0".into()
     } else if (1e-3..1e4).contains(&a) {
         let s = format!("{v:.3}");
@@ -478,22 +483,35 @@ where
     X::CoordDescType: ValueFormatter<f64>,
     Y::CoordDescType: ValueFormatter<f64>,
 {
+    // Notes go in a strip below the x-axis label, clear of data and legend.
+    let mut notes = fig.notes.clone();
+    let any_failed = fig
+        .series
+        .iter()
+        .any(|s| !runs(fig, &s.points).1.is_empty() || s.failed.iter().any(|&x| fig.x.contains(x)));
+    if any_failed {
+        notes.push("× on top edge: failed or off-scale (clipped)".into());
+    }
     let mut chart = ChartBuilder::on(area)
         .caption(&fig.title, ("sans-serif", 22))
         .margin(12)
+        .margin_bottom(12 + 18 * notes.len() as i32)
         .x_label_area_size(48)
         .y_label_area_size(72)
         .build_cartesian_2d(xs, ys)
         .map_err(perr)?;
-    let fmt = |v: &f64| tick(*v);
+    let xlog = fig.x.log;
+    let ylog = fig.y.log;
+    let fmt_x = move |v: &f64| if xlog { tick(*v) } else { tick_lin(*v) };
+    let fmt_y = move |v: &f64| if ylog { tick(*v) } else { tick_lin(*v) };
     chart
         .configure_mesh()
         .x_desc(fig.x.label.as_str())
         .y_desc(fig.y.label.as_str())
         .label_style(("sans-serif", 15))
         .axis_desc_style(("sans-serif", 17))
-        .x_label_formatter(&fmt)
-        .y_label_formatter(&fmt)
+        .x_label_formatter(&fmt_x)
+        .y_label_formatter(&fmt_y)
         .light_line_style(RGBColor(235, 235, 235))
         .bold_line_style(RGBColor(205, 205, 205))
         .draw()
@@ -532,7 +550,6 @@ where
             .map_err(perr)?;
     }
 
-    let mut any_failed = false;
     for s in &fig.series {
         let color = s.color.c();
         let line_style = color.stroke_width(2);
@@ -579,7 +596,6 @@ where
             });
         }
         if !failed.is_empty() {
-            any_failed = true;
             // Failures sit on the top edge, clipped, in the series' colour.
             let top = fig.y.max;
             chart
@@ -607,19 +623,15 @@ where
             .draw()
             .map_err(perr)?;
     }
-    let mut notes = fig.notes.clone();
-    if any_failed {
-        notes.push("× on top edge: failed or off-scale (clipped)".into());
-    }
-    // Pixel ranges are absolute; draw_text on the panel wants panel-relative.
-    let (px, py) = chart.plotting_area().get_pixel_range();
-    let (bx, by) = area.get_base_pixel();
-    let mut y0 = py.end - by - 8 - 18 * notes.len() as i32;
+    let (px, _) = chart.plotting_area().get_pixel_range();
+    let (bx, _) = area.get_base_pixel();
+    let (_, h) = area.dim_in_pixel();
+    let mut y0 = h as i32 - 6 - 18 * notes.len() as i32;
     for n in &notes {
         area.draw_text(
             n,
             &("sans-serif", 14).into_font().color(&BLACK),
-            (px.start - bx + 8, y0),
+            (px.start - bx, y0),
         )
         .map_err(perr)?;
         y0 += 18;

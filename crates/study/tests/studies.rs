@@ -315,3 +315,27 @@ fn a_registered_tableau_appears_in_the_studies() {
     assert!(out.join("stability/kutta3_test.png").is_file());
     let _ = std::fs::remove_dir_all(&out);
 }
+
+#[test]
+fn stiff_spring_limit_is_predicted_by_the_jacobian_eigenvalues() {
+    let st =
+        study::scenes::stiff_springs(&Catalog::standard(), &ode::mechanical::catalog(), 2.0, 2000)
+            .unwrap();
+    // The fastest mode of a pinned chain of unit springs is below 2√(k/m).
+    assert!(st.omega_max < 2.0 * (st.k / st.mass).sqrt());
+    assert!(st.limits.iter().any(|l| l.id == "rk4"));
+    for l in &st.limits {
+        let r = l
+            .ratio
+            .unwrap_or_else(|| panic!("{}: no prediction or no blow-up", l.id));
+        assert!((r - 1.0).abs() < 0.05, "{}: measured/predicted = {r}", l.id);
+    }
+    // Undamped theory for RK4 along the imaginary axis: Δt ≈ 2√2/ω_max;
+    // with light damping the limit lies close to it.
+    let rk4 = st.limits.iter().find(|l| l.id == "rk4").unwrap();
+    let undamped = 8f64.sqrt() / st.omega_max;
+    assert!(
+        (rk4.predicted_dt.unwrap() / undamped - 1.0).abs() < 0.2,
+        "{rk4:?}"
+    );
+}
