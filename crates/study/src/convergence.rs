@@ -263,7 +263,7 @@ fn problem_figure(problem: &str, runs: &[&Run]) -> Figure {
     );
     for (i, r) in runs.iter().enumerate() {
         let label = format!(
-            "{}: fitted {} (p = {})",
+            "{}: {} (p = {})",
             r.method,
             opt(r.fitted_order, 2),
             r.expected_order
@@ -285,12 +285,13 @@ fn problem_figure(problem: &str, runs: &[&Run]) -> Figure {
             let p = r.expected_order as f64;
             let line = [first, last]
                 .iter()
-                .map(|&j| (r.dts[j], e_last * (r.dts[j] / r.dts[last]).powf(p)))
+                // A factor 4 below the data, so it runs beside the curve.
+                .map(|&j| (r.dts[j], 0.25 * e_last * (r.dts[j] / r.dts[last]).powf(p)))
                 .collect();
             fig.series.push(Series::line("", color, line).dashed());
         }
     }
-    fig.legend = Legend::LowerRight;
+    fig.legend = Legend::Outside;
     fig.notes
         .push("dashed: slope of the theoretical order p".into());
     fig
@@ -330,7 +331,11 @@ pub fn write(r: &ConvergenceReport, cfg: &Config) -> Result<Section, StudyError>
     for prob in &problems {
         let runs: Vec<&Run> = r.runs.iter().filter(|x| x.problem == *prob).collect();
         let stem = prob.to_string();
-        save_page(&Page::single(problem_figure(prob, &runs)), &dir, &stem)?;
+        save_page(
+            &Page::grid(vec![problem_figure(prob, &runs)], 1, (1150, 700)),
+            &dir,
+            &stem,
+        )?;
         let stiff = runs.first().is_some_and(|x| x.stiff);
         let _ = writeln!(
             b,

@@ -290,6 +290,10 @@ pub enum Legend {
     UpperLeft,
     /// Lower left corner.
     LowerLeft,
+    /// To the right of the chart, outside the data (for many series).
+    Outside,
+    /// No legend (a neighbouring panel of the page carries it).
+    Hidden,
 }
 
 /// One chart.
@@ -311,6 +315,9 @@ pub struct Figure {
     pub notes: Vec<String>,
     /// Legend position.
     pub legend: Legend,
+    /// Names for the integer y values 0, 1, ... (a categorical axis); empty
+    /// for a numeric axis.
+    pub y_categories: Vec<String>,
 }
 
 impl Figure {
@@ -325,6 +332,7 @@ impl Figure {
             series: Vec::new(),
             notes: Vec::new(),
             legend: Legend::UpperRight,
+            y_categories: Vec::new(),
         }
     }
 }
@@ -496,20 +504,40 @@ where
         .caption(&fig.title, ("sans-serif", 22))
         .margin(12)
         .margin_bottom(12 + 18 * notes.len() as i32)
+        .margin_right(if fig.legend == Legend::Outside {
+            290
+        } else {
+            12
+        })
         .x_label_area_size(48)
-        .y_label_area_size(72)
+        .y_label_area_size(if fig.y_categories.is_empty() { 72 } else { 170 })
         .build_cartesian_2d(xs, ys)
         .map_err(perr)?;
     let xlog = fig.x.log;
     let ylog = fig.y.log;
     let fmt_x = move |v: &f64| if xlog { tick(*v) } else { tick_lin(*v) };
-    let fmt_y = move |v: &f64| if ylog { tick(*v) } else { tick_lin(*v) };
+    let cats = &fig.y_categories;
+    let fmt_y = move |v: &f64| {
+        if !cats.is_empty() {
+            let i = v.round();
+            if (v - i).abs() < 1e-6 && i >= 0.0 && (i as usize) < cats.len() {
+                return cats[i as usize].clone();
+            }
+            return String::new();
+        }
+        if ylog { tick(*v) } else { tick_lin(*v) }
+    };
     chart
         .configure_mesh()
         .x_desc(fig.x.label.as_str())
         .y_desc(fig.y.label.as_str())
         .label_style(("sans-serif", 15))
         .axis_desc_style(("sans-serif", 17))
+        .y_labels(if fig.y_categories.is_empty() {
+            10
+        } else {
+            fig.y_categories.len() + 1
+        })
         .x_label_formatter(&fmt_x)
         .y_label_formatter(&fmt_y)
         .light_line_style(RGBColor(235, 235, 235))
@@ -535,7 +563,7 @@ where
         if !fill.label.is_empty() {
             drawn
                 .label(fill.label.as_str())
-                .legend(move |(x, y)| Rectangle::new([(x - 8, y - 6), (x + 8, y + 6)], style));
+                .legend(move |(x, y)| Rectangle::new([(x + 4, y - 6), (x + 20, y + 6)], style));
         }
     }
     for o in &fig.outlines {
@@ -581,11 +609,16 @@ where
         if !s.label.is_empty() {
             // One concrete element type for every marker, as plotters'
             // legend closure needs: line (or dashes) plus marker polygon.
+            // Glyph drawn from the anchor rightwards (plotters puts the
+            // anchor at the legend box's left margin): line over 0..24 px
+            // with the marker at 12.
+            let shift = |v: Pixels| -> Pixels { v.into_iter().map(|(a, b)| (a + 12, b)).collect() };
             let (filled, hollow) = marker_shape(s.marker);
+            let (filled, hollow) = (shift(filled), shift(hollow));
             let (head, tail) = match (s.line, s.dashed) {
                 (false, _) => (vec![], vec![]),
-                (true, false) => (vec![(-12, 0), (12, 0)], vec![]),
-                (true, true) => (vec![(-12, 0), (-4, 0)], vec![(4, 0), (12, 0)]),
+                (true, false) => (vec![(0, 0), (24, 0)], vec![]),
+                (true, true) => (vec![(0, 0), (8, 0)], vec![(16, 0), (24, 0)]),
             };
             anno.label(s.label.as_str()).legend(move |(x, y)| {
                 EmptyElement::at((x, y))
@@ -606,9 +639,37 @@ where
         }
     }
 
-    if fig.series.iter().any(|s| !s.label.is_empty())
+    if fig.legend == Legend::Outside {
+        // Drawn by hand in the right margin, in panel pixels.
+        let (px, py) = chart.plotting_area().get_pixel_range();
+        let (bx, by) = area.get_base_pixel();
+        let x0 = px.end - bx + 14;
+        let mut y = py.start - by + 10;
+        for s in fig.series.iter().filter(|s| !s.label.is_empty()) {
+            let c = s.color.c();
+            let (fs, ss) = (c.filled(), c.stroke_width(2));
+            let (filled, hollow) = marker_shape(s.marker);
+            let mv = |v: Pixels| -> Pixels {
+                v.into_iter().map(|(a, b)| (a + x0 + 12, b + y)).collect()
+            };
+            if s.line {
+                area.draw(&PathElement::new(vec![(x0, y), (x0 + 24, y)], ss))
+                    .map_err(perr)?;
+            }
+            area.draw(&Polygon::new(mv(filled), fs)).map_err(perr)?;
+            area.draw(&PathElement::new(mv(hollow), ss)).map_err(perr)?;
+            area.draw_text(
+                &s.label,
+                &("sans-serif", 14).into_font().color(&BLACK),
+                (x0 + 32, y - 8),
+            )
+            .map_err(perr)?;
+            y += 20;
+        }
+    } else if fig.legend != Legend::Hidden && fig.series.iter().any(|s| !s.label.is_empty())
         || fig.fills.iter().any(|f| !f.label.is_empty())
     {
+        let plot_w = chart.plotting_area().dim_in_pixel().0 as i32;
         chart
             .configure_series_labels()
             .position(match fig.legend {
@@ -616,8 +677,10 @@ where
                 Legend::LowerRight => SeriesLabelPosition::LowerRight,
                 Legend::UpperLeft => SeriesLabelPosition::UpperLeft,
                 Legend::LowerLeft => SeriesLabelPosition::LowerLeft,
+                Legend::Outside | Legend::Hidden => SeriesLabelPosition::Coordinate(plot_w + 12, 0),
             })
             .label_font(("sans-serif", 14))
+            .legend_area_size(32)
             .background_style(WHITE.mix(0.85))
             .border_style(BLACK)
             .draw()

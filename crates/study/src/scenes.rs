@@ -539,7 +539,7 @@ pub fn write(r: &ScenesReport, cfg: &Config) -> Result<Section, StudyError> {
                 .flat_map(|l| [l.predicted_dt, l.measured_dt])
                 .flatten(),
         ),
-        Axis::lin("integrator", -0.5, st.limits.len() as f64 - 0.5),
+        Axis::lin("", -0.5, st.limits.len() as f64 - 0.5),
     );
     let mut pred = Series::indexed(0, "predicted from eigenvalues", vec![]).markers_only();
     let mut meas = Series::indexed(1, "measured blow-up", vec![]).markers_only();
@@ -552,13 +552,14 @@ pub fn write(r: &ScenesReport, cfg: &Config) -> Result<Section, StudyError> {
         if let Some(m) = l.measured_dt {
             meas.points.push((m, i as f64));
         }
-        fig.notes.push(format!("{i}: {}", l.id));
+        fig.y_categories.push(l.id.clone());
     }
+    pred.marker = crate::plot::Marker::Ring;
     fig.series.push(Series::line("", BLACK_RGB, vec![]));
     fig.series.extend([pred, meas]);
     fig.legend = Legend::UpperLeft;
     save_page(
-        &Page::grid(vec![fig], 1, (900, 560 + 18 * st.limits.len() as u32)),
+        &Page::grid(vec![fig], 1, (900, 300 + 30 * st.limits.len() as u32)),
         &dir,
         "stiff_springs",
     )?;

@@ -408,7 +408,12 @@ fn figure(problem: &str, runs: &[&Run], by_time: bool) -> Figure {
         }
         fig.series.push(s);
     }
-    fig.legend = Legend::LowerLeft;
+    // One legend per page, beside the right panel.
+    fig.legend = if by_time {
+        Legend::Outside
+    } else {
+        Legend::Hidden
+    };
     fig
 }
 
@@ -448,7 +453,7 @@ pub fn write(r: &WorkPrecisionReport, cfg: &Config) -> Result<Section, StudyErro
             continue;
         }
         let figs = vec![figure(name, &runs, false), figure(name, &runs, true)];
-        save_page(&Page::grid(figs, 2, (760, 640)), &dir, name)?;
+        save_page(&Page::grid(figs, 2, (860, 640)), &dir, name)?;
         let failed: usize = runs
             .iter()
             .map(|x| x.points.iter().filter(|p| p.error.is_none()).count())
