@@ -344,15 +344,18 @@ pub fn write(r: &ConvergenceReport, cfg: &Config) -> Result<Section, StudyError>
         );
         let _ = writeln!(
             b,
-            "| method | expected p | fitted | points in fit | failed runs |\n|---|---|---|---|---|"
+            "| method | expected p | fitted | half-window slopes | asymptotic | points in fit | failed runs |\n|---|---|---|---|---|---|---|"
         );
         for x in &runs {
             let _ = writeln!(
                 b,
-                "| `{}` | {} | {} | {} | {} |",
+                "| `{}` | {} | {} | {} | {} | {} | {} |",
                 x.method,
                 x.expected_order,
                 opt(x.fitted_order, 3),
+                x.half_slopes
+                    .map_or("—".into(), |(a, c)| format!("{a:.2} / {c:.2}")),
+                if x.asymptotic { "yes" } else { "no" },
                 x.fit_points.len(),
                 x.failures.iter().filter(|f| f.is_some()).count()
             );
@@ -363,8 +366,12 @@ pub fn write(r: &ConvergenceReport, cfg: &Config) -> Result<Section, StudyError>
         b,
         "**Take away:** on smooth non-stiff problems each curve is a straight line whose slope is \
          the method's order, so halving Δt divides the error by 2ᵖ; the curves flatten at the \
-         round-off floor, and on stiff problems explicit methods fail (crosses) until Δt is \
-         inside their stability interval, while implicit methods may show order reduction."
+         round-off floor. Every fit marked asymptotic lies within ±0.1 of the theoretical order \
+         (checked by the test suite). Where no order is given, the sweep never produced five \
+         points between the pre-asymptotic regime and the floor: first-order methods on the \
+         oscillators stay above 1e-4 within the work cap, high-order methods jump from large \
+         errors straight to round-off, and on the stiff heat equation explicit methods are \
+         unstable (error off-scale) until Δt is inside their stability interval."
     );
     Ok(Section {
         title: "Convergence".into(),

@@ -82,7 +82,8 @@ pub struct Curve {
 pub struct NewmarkReport {
     /// One entry per scheme.
     pub schemes: Vec<Scheme>,
-    /// ρ, period error and damping against Ω.
+    /// ρ, period error and damping against Ω (written to `newmark/curves.json`).
+    #[serde(skip)]
     pub curves: Vec<Curve>,
 }
 
@@ -446,8 +447,9 @@ pub fn write(r: &NewmarkReport, cfg: &Config) -> Result<Section, StudyError> {
          Theory for the presets: central difference 2, linear acceleration √12 ≈ 3.4641, \
          Fox–Goodwin √6 ≈ 2.4495, symplectic Euler 2.\n\n\
          ![spectral radius](newmark/spectral_radius.png)\n\n\
-         **Take away:** explicit members keep ρ = 1 (no damping) until their critical Ω and then \
-         leave the unit circle abruptly; the average-acceleration (trapezoidal) scheme keeps \
+         **Take away:** the explicit γ = ½ members keep ρ = 1 (no damping) until their critical Ω and then \
+         leave the unit circle abruptly (the constant-acceleration equations, γ = 0, have ρ > 1 at \
+         every Ω on the undamped spring); the average-acceleration (trapezoidal) scheme keeps \
          ρ = 1 for every Ω, and γ > ½ pulls ρ below 1 at large Ω — damping of the unresolved \
          high frequencies bought with first-order accuracy.\n\n\
          ![period error and damping](newmark/period_and_damping.png)\n\n\

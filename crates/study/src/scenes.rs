@@ -45,8 +45,11 @@ pub struct SceneRun {
     pub dt: f64,
     /// Simulated time.
     pub t_end: f64,
-    /// Invariants over time and work.
+    /// Invariants over time and work (in `scenes/<name>/<name>.json`).
+    #[serde(skip)]
     pub report: particles::RunReport,
+    /// Steps taken.
+    pub steps: u64,
     /// Files the renderer wrote (relative to the reports directory).
     pub files: Vec<String>,
     /// Largest relative drift of the total energy from its initial value.
@@ -139,6 +142,7 @@ fn run_one_scene(path: &Path, out: &Path, quick: bool) -> Result<SceneRun, Study
         name: scene.spec.name.clone(),
         description: scene.spec.description.clone(),
         integrator: res.report.integrator.clone(),
+        steps: res.report.steps,
         dt: scene.spec.dt,
         t_end: scene.spec.t_end,
         report: res.report,
@@ -507,7 +511,7 @@ pub fn write(r: &ScenesReport, cfg: &Config) -> Result<Section, StudyError> {
     );
     let _ = writeln!(
         b,
-        "| scene | integrator | Δt | steps | max relative change of total energy (collisions, drag and damping dissipate) |\n|---|---|---|---|---|"
+        "| scene | integrator | Δt | steps | max abs(E(t) − E(0))/abs(E(0)) |\n|---|---|---|---|---|"
     );
     for s in &r.scenes {
         let _ = writeln!(
@@ -516,7 +520,12 @@ pub fn write(r: &ScenesReport, cfg: &Config) -> Result<Section, StudyError> {
             s.name, s.integrator, s.dt, s.report.steps, s.energy_drift
         );
     }
-    b.push('\n');
+    b.push_str(
+        "\nThe total energy E = kinetic + potential + spring is not an invariant of these scenes: \
+         collisions (restitution < 1), friction, drag and spring damping remove energy, and \
+         kinematic particles on prescribed paths (the paddle) or time-dependent wind add it; the \
+         column shows how far it moved, the plots show where.\n\n",
+    );
     for s in &r.scenes {
         save_page(&invariants_page(s), &dir, &format!("{}_invariants", s.name))?;
         let gif = s.files.iter().find(|f| f.ends_with(".gif"));

@@ -486,10 +486,15 @@ pub fn write(r: &WorkPrecisionReport, cfg: &Config) -> Result<Section, StudyErro
         "**Take away:** on the non-stiff set high-order explicit methods win — the slope of each \
          curve is −p (error ∝ work⁻ᵖ for fixed steps), so higher order pays off as soon as the \
          accuracy asked for is moderate, and adaptive steps pay off on problems with changing time \
-         scales. On the stiff set the explicit methods fail until Δt is below their stability \
-         limit, however little accuracy is asked for, while the implicit methods deliver the \
-         same accuracy at a fraction of the evaluations — the lecture's \"not always clear which \
-         is better\" resolved by the eigenvalues of the Jacobian."
+         scales. On Robertson and Van der Pol μ = 1000 the explicit methods fail until Δt is below \
+         their stability limit, however little accuracy is asked for (the adaptive explicit \
+         pairs spend the same evaluations at every tolerance: their step is set by stability, \
+         not accuracy), while the L-stable adaptive `trbdf2` gets there at a fraction of the \
+         cost; fixed-step implicit methods fail at Van der Pol's relaxation jumps, which need \
+         small steps only briefly. The Brusselator with 32 cells is only mildly stiff, and an \
+         explicit method inside its stability limit is cheapest there — the lecture's \"not \
+         always clear which is better\", decided by the eigenvalues of the Jacobian against \
+         the accuracy asked for."
     );
     Ok(Section {
         title: "Work-precision".into(),

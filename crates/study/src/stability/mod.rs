@@ -163,7 +163,8 @@ pub struct FeRun {
 pub struct StabilityReport {
     /// One entry per catalog method.
     pub methods: Vec<MethodStability>,
-    /// Δt sweeps, per method and case.
+    /// Δt sweeps, per method and case (written to `stability/sweeps.json`).
+    #[serde(skip)]
     pub sweeps: Vec<Sweep>,
     /// The lecture's forward-Euler example (absent if the catalog has no
     /// `forward_euler`).

@@ -243,7 +243,10 @@ pub fn write(r: &StabilityReport, cfg: &Config) -> Result<Section, StudyError> {
         cfg.out.join("stability.json"),
         serde_json::to_string_pretty(r)?,
     )?;
-    let n = if cfg.quick { 60 } else { 260 };
+    // Grid cells per axis: fine enough for smooth outlines, coarse enough
+    // to keep the SVGs (row strips of rectangles) small.
+    let n = if cfg.quick { 60 } else { 200 };
+    let n_overview = if cfg.quick { 60 } else { 140 };
     let cat = &cfg.catalog;
     let with_r: Vec<&MethodStability> = r
         .methods
@@ -264,8 +267,13 @@ pub fn write(r: &StabilityReport, cfg: &Config) -> Result<Section, StudyError> {
     let mut regions = Vec::new();
     let mut stars = Vec::new();
     for m in &with_r {
-        regions.push(region_figure(cat, m, shared, n)?);
-        stars.push(order_star_figure(cat, m, ((-5.0, 5.0), (-5.0, 5.0)), n)?);
+        regions.push(region_figure(cat, m, shared, n_overview)?);
+        stars.push(order_star_figure(
+            cat,
+            m,
+            ((-5.0, 5.0), (-5.0, 5.0)),
+            n_overview,
+        )?);
     }
     let cols = 3.min(regions.len().max(1));
     if !regions.is_empty() {
@@ -336,7 +344,7 @@ fn section(r: &StabilityReport) -> Section {
     let _ = writeln!(
         b,
         "| method | order | implicit | real-axis boundary from R(z) | measured by stepping | \
-         imaginary-axis limit | A-stable | L-stable | |R(−10⁸)| |\n|---|---|---|---|---|---|---|---|---|"
+         imaginary-axis limit | A-stable | L-stable | abs R(−10⁸) |\n|---|---|---|---|---|---|---|---|---|"
     );
     for m in &r.methods {
         let claim = |meas: bool, c: Option<bool>| match c {
@@ -389,8 +397,10 @@ fn section(r: &StabilityReport) -> Section {
          left half-plane.\n\n![order stars](stability/order_stars_overview.png)\n\n\
          Order stars: red where |R(z)| > |e^z|, green where |R(z)| < |e^z|. Near the origin \
          a method of order p shows p + 1 red and p + 1 green sectors alternating, because \
-         R(z) − e^z = O(z^(p+1)). **Take away:** a method is A-stable exactly when no red \
-         finger crosses into the left half-plane and R has no poles there.\n"
+         R(z) − e^z = O(z^(p+1)). **Take away:** on the imaginary axis |e^z| = 1, so a method is \
+         A-stable exactly when the red set does not reach the imaginary axis and R has no poles in \
+         the left half-plane; the red fingers at the origin are where an explicit method's \
+         region must end.\n"
     );
     let _ = writeln!(
         b,
