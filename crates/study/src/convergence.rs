@@ -81,6 +81,8 @@ pub struct Options {
     /// Cap on steps × dimension per run (keeps the sweep bounded and its
     /// results independent of machine speed).
     pub work_cap: usize,
+    /// Leave out the stiff problems (tests of the non-stiff orders).
+    pub skip_stiff: bool,
 }
 
 impl Options {
@@ -90,11 +92,13 @@ impl Options {
             Options {
                 n0: 2,
                 work_cap: 40_000,
+                skip_stiff: false,
             }
         } else {
             Options {
                 n0: 2,
                 work_cap: 500_000,
+                skip_stiff: false,
             }
         }
     }
@@ -223,7 +227,10 @@ pub fn analyze(
     opts: &Options,
     progress: bool,
 ) -> Result<ConvergenceReport, StudyError> {
-    let probs = problems();
+    let probs: Vec<_> = problems()
+        .into_iter()
+        .filter(|p| !(opts.skip_stiff && p.is_stiff()))
+        .collect();
     let ids: Vec<String> = catalog.ids().map(String::from).collect();
     let jobs: Vec<(usize, usize)> = (0..probs.len())
         .flat_map(|p| (0..ids.len()).map(move |m| (p, m)))

@@ -8,7 +8,7 @@
 //! (γ ≥ ½) stable for Ω = ωΔt < Ω_crit = 1/√(γ/2 − β) (undamped).
 //!
 //! On x'' = −ω²x − 2ζωx' one step is (xₙ₊₁, vₙ₊₁) = A(Ω, ζ)(xₙ, vₙ). For
-//! every scheme of [`ode::mechanical::catalog`] this study records the
+//! every scheme of [`ode::mechanical::catalog()`] this study records the
 //! spectral radius ρ(A), the relative period error and the algorithmic
 //! damping against Ω (from `ode::mechanical::analysis`), the critical Ω
 //! from the eigenvalues of A and, independently, by stepping the oscillator
