@@ -9,15 +9,17 @@ use ode::{Catalog, Counted};
 /// < 2 000; an explicit method would need ~10⁸ for stability), and the
 /// linear invariant y₁ + y₂ + y₃ = 1, preserved exactly by every
 /// Runge–Kutta method and here by each Newton update (1ᵀW = 1ᵀ), holds to
-/// 1e-10 at every output. Hairer–Wanner's reference values at t = 1e5
-/// (II, §IV.10 tables; y₁ ≈ 1.786e-2 at t = 1e5 is not quoted there, so
-/// we check the physical limits instead): y₁, y₃ ∈ [0, 1], y₂ ≥ 0 tiny, y₁
-/// decreasing.
+/// 1e-10 at every output. At t = 40 the state matches the standard
+/// reference (Hairer & Wanner, *Solving ODEs II*, §IV.10:
+/// y₁ = 0.7158270687, y₂ = 9.185534765e-6, y₃ = 0.2841637457) to 1e-4
+/// relative, a bound from rtol 1e-6 with the global error growth of a
+/// 2nd-order method over the transient.
 #[test]
 fn robertson_to_1e5() {
     let cat = Catalog::standard();
     let p = Robertson;
-    let times: Vec<f64> = (0..=10).map(|k| 10f64.powi(k - 5)).collect();
+    let mut times: Vec<f64> = (0..=10).map(|k| 10f64.powi(k - 5)).collect();
+    times.insert(7, 40.0);
     let opts = SolveOptions {
         output: Output::Times(times.clone()),
         ..Default::default()
@@ -49,6 +51,18 @@ fn robertson_to_1e5() {
         assert!(y[1] >= -1e-12 && y[1] < 4e-5, "y2 = {}", y[1]);
         assert!(y[0] <= prev_y1 + 1e-9);
         prev_y1 = y[0];
+    }
+    let at40 = s.state(7);
+    println!("robertson at 40: {at40:?}");
+    let want = [0.7158270687, 9.185534765e-6, 0.2841637457];
+    for i in 0..3 {
+        assert!(
+            (at40[i] - want[i]).abs() < 1e-4 * want[i],
+            "y{} at t = 40: {} vs {}",
+            i + 1,
+            at40[i],
+            want[i]
+        );
     }
     // Reuse: far fewer Jacobians and factorizations than steps.
     assert!(s.stats.work.jac_evals < s.stats.accepted, "{:?}", s.stats);
@@ -109,5 +123,73 @@ fn van_der_pol_mu_1000_one_period() {
     assert!(
         (measured - period).abs() < 0.005 * period,
         "period {measured} vs {period}"
+    );
+}
+
+/// L-stability of `trbdf2`, claimed by its docs, checked two ways: R(z)
+/// from the tableau has |R(iy)| ≤ 1 on the imaginary axis and R(z) → 0 as
+/// z → −∞; and one fixed step of y' = λy (λ = −10⁶, Δt = 1) and of a
+/// rotation (ωΔt = 5) reproduce R(λΔt) and |R(5i)|.
+#[test]
+fn trbdf2_is_l_stable_by_r_and_by_stepping() {
+    use ode::adaptive::TrBdf2;
+    use ode::{Complex64, Method, OdeSystem, Stepper};
+    let m = TrBdf2::new(1);
+    assert!(m.stability_properties().unwrap().l_stable);
+    for k in -400..=400 {
+        let z = Complex64::new(0.0, k as f64 * 0.25);
+        assert!(
+            m.stability(z).unwrap().norm() <= 1.0 + 1e-12,
+            "|R({z})| > 1"
+        );
+    }
+    let far = m.stability(Complex64::new(-1e8, 0.0)).unwrap().norm();
+    assert!(far < 1e-7, "|R(-1e8)| = {far}");
+
+    struct Decay(f64);
+    impl OdeSystem for Decay {
+        fn dim(&self) -> usize {
+            1
+        }
+        fn rhs(&self, _t: f64, y: &[f64], d: &mut [f64]) {
+            d[0] = self.0 * y[0];
+        }
+        fn jacobian(&self, _t: f64, _y: &[f64], j: &mut [f64]) -> bool {
+            j[0] = self.0;
+            true
+        }
+    }
+    let mut st = TrBdf2::new(1);
+    let mut y = [1.0];
+    st.step(&Decay(-1e6), 0.0, 1.0, &mut y).unwrap();
+    let r = m.stability(Complex64::new(-1e6, 0.0)).unwrap().re;
+    // Newton stops at its fixed-step tolerance, rtol 1e-10 on |y₀| = 1.
+    assert!((y[0] - r).abs() < 1e-10, "stepped {} vs R = {r}", y[0]);
+
+    struct Rotation(f64);
+    impl OdeSystem for Rotation {
+        fn dim(&self) -> usize {
+            2
+        }
+        fn rhs(&self, _t: f64, y: &[f64], d: &mut [f64]) {
+            d[0] = -self.0 * y[1];
+            d[1] = self.0 * y[0];
+        }
+        fn jacobian(&self, _t: f64, _y: &[f64], j: &mut [f64]) -> bool {
+            j.copy_from_slice(&[0.0, self.0, -self.0, 0.0]);
+            true
+        }
+        fn is_linear(&self) -> bool {
+            true
+        }
+    }
+    let mut st = TrBdf2::new(2);
+    let mut y = [1.0, 0.0];
+    st.step(&Rotation(5.0), 0.0, 1.0, &mut y).unwrap();
+    let amp = (y[0] * y[0] + y[1] * y[1]).sqrt();
+    let r = m.stability(Complex64::new(0.0, 5.0)).unwrap().norm();
+    assert!(
+        (amp - r).abs() < 1e-8 && amp < 1.0,
+        "amplitude {amp} vs |R(5i)| = {r}"
     );
 }
