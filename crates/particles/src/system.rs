@@ -111,17 +111,18 @@ impl<F: Force> ParticleSystem<F> {
         if let Some(c) = &self.contacts {
             depth = depth.max(c.resolve(&self.particles, x, v));
         }
-        if !self.colliders.is_empty() {
-            let radius = self.particles.radius();
+        let radius = self.particles.radius();
+        // Collider-outer order: each particle still meets the colliders in
+        // list order, and the collider's motion is evaluated once per step.
+        for c in &self.colliders {
+            let (o, cw) = c.offset(t);
             for (i, &w) in self.particles.inv_mass().iter().enumerate() {
                 if w == 0.0 {
                     continue;
                 }
                 let r = radius.map_or(0.0, |r| r[i]);
                 let (mut xi, mut vi) = (get(x, i), get(v, i));
-                for c in &self.colliders {
-                    depth = depth.max(c.resolve(t, r, &mut xi, &mut vi));
-                }
+                depth = depth.max(c.resolve_at(o, cw, r, &mut xi, &mut vi));
                 set(x, i, xi);
                 set(v, i, vi);
             }
@@ -189,6 +190,12 @@ impl<F: Force> MechanicalSystem for ParticleSystem<F> {
     fn force(&self, t: f64, x: &[f64], v: &[f64], f: &mut [f64]) {
         f.fill(0.0);
         self.forces.accumulate(&self.particles, t, x, v, f);
+        // Kinematic particles carry no force: an infinite reaction there
+        // would otherwise become 0·∞ = NaN in a = M⁻¹F of first-order
+        // steppers (ode::mechanical::FirstOrder multiplies by the inverse mass).
+        for (i, _) in self.particles.kinematic() {
+            set(f, *i, [0.0; 3]);
+        }
     }
     fn velocity_dependent(&self) -> bool {
         self.forces.velocity_dependent()

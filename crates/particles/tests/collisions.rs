@@ -362,3 +362,100 @@ fn kinematic_particles_follow_their_path_under_forces_and_collisions() {
         assert!(contacts > 0, "{id}: the paddle never hit anything");
     }
 }
+
+/// A gas of balls in free space (no forces, no walls): every contact is a
+/// two-body exchange, so the whole system conserves linear momentum, and
+/// kinetic energy too when c_R = 1; with c_R < 1 kinetic energy never grows.
+fn gas(c_r: f64) -> Vec<particles::Invariants> {
+    let mut p = Particles::new();
+    let mut s: u64 = 99;
+    let mut rnd = || {
+        s = s
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (s >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+    };
+    for k in 0..512 {
+        let x = [
+            (k % 8) as f64 * 0.25,
+            ((k / 8) % 8) as f64 * 0.25,
+            (k / 64) as f64 * 0.25,
+        ];
+        let i = p.push_dynamic(0.5 + rnd() + 0.5, x, [rnd(), rnd(), rnd()]);
+        p.set_radius(i, 0.1);
+    }
+    let sys = ParticleSystem::new(p, ()).with_ball_contacts(c_r);
+    let mut sim = Simulation::new(sys, "symplectic_euler", 2e-3).unwrap();
+    let mut out = vec![sim.invariants()];
+    let mut impulses = 0;
+    for _ in 0..500 {
+        sim.step().unwrap();
+        impulses += sim.system().ball_contacts().unwrap().stats().impulses;
+        out.push(sim.invariants());
+    }
+    assert!(impulses > 100, "only {impulses} collisions");
+    out
+}
+
+#[test]
+fn ball_gas_conserves_momentum_and_elastic_gas_conserves_energy() {
+    for c_r in [1.0, 0.5, 0.0] {
+        let inv = gas(c_r);
+        let (p0, k0) = (inv[0].momentum, inv[0].kinetic);
+        // Σ m|v| ≤ √(Σm · 2K) (Cauchy–Schwarz), Σm < 512 · 1.5.
+        let scale = (768.0 * 2.0 * k0).sqrt();
+        for s in &inv {
+            for d in 0..3 {
+                assert!(
+                    (s.momentum[d] - p0[d]).abs() < 1e-12 * scale,
+                    "c_R {c_r}: {:?} vs {p0:?}",
+                    s.momentum
+                );
+            }
+        }
+        if c_r == 1.0 {
+            let worst = inv
+                .iter()
+                .map(|s| (s.kinetic - k0).abs() / k0)
+                .fold(0.0, f64::max);
+            assert!(worst < 1e-12, "elastic gas energy error {worst}");
+        } else {
+            for w in inv.windows(2) {
+                assert!(
+                    w[1].kinetic <= w[0].kinetic * (1.0 + 1e-14),
+                    "c_R {c_r}: energy grew"
+                );
+            }
+            assert!(inv.last().unwrap().kinetic < 0.9 * k0);
+        }
+    }
+}
+
+#[test]
+fn lecture_newmark_half_step_hook_removes_the_creep_of_static_friction() {
+    // With collisions at the lecture's step 2 the half-step velocity is
+    // stopped by static friction before x moves (step 3), so a held particle
+    // does not creep at all; end-of-step-only schemes creep by g sinθ Δt² per
+    // step (see the slope test above).
+    let theta = f64::atan(0.4);
+    let mut p = Particles::new();
+    p.push_dynamic(1.0, [0.0; 3], [0.0; 3]);
+    let n = [-theta.sin(), theta.cos(), 0.0];
+    let sys = ParticleSystem::new(p, (Gravity::new([0.0, -G, 0.0]),)).with_collider(Collider::new(
+        Shape::Plane {
+            point: [0.0; 3],
+            normal: n,
+        },
+        Side::Outside,
+        Material {
+            restitution: 0.0,
+            static_friction: 0.5,
+            kinetic_friction: 0.3,
+        },
+    ));
+    let mut sim = Simulation::new(sys, "lecture_newmark", 1e-3).unwrap();
+    sim.run(1.0, 1000, |_, _, _| {}).unwrap();
+    let d = (sim.x()[0].powi(2) + sim.x()[1].powi(2)).sqrt();
+    assert!(d < 1e-12, "moved {d}");
+    assert!(sim.v().iter().all(|c| c.abs() < 1e-12), "{:?}", sim.v());
+}
