@@ -614,7 +614,10 @@ pub fn write(r: &ScenesReport, cfg: &Config) -> Result<Section, StudyError> {
          eigenvalue of the force Jacobian, Δt ≲ r/ω_max ~ r/(2√(k/m)); doubling k cuts the \
          allowed Δt by √2, and a method with a longer interval along the eigenvalues' rays (RK4 \
          along the imaginary axis, 2√2) buys a larger Δt. A measured/predicted ratio slightly above 1 is \
-         the finite run length: just past the boundary the growth per step is tiny."
+         the finite run length: just past the boundary the growth per step is tiny; slightly \
+         below 1 (symplectic Euler) means the energy criterion tripped early: close to its \
+         limit the scheme conserves a modified energy, and the true energy it is judged by \
+         oscillates by a factor that grows without bound as ωΔt → 2."
     );
     Ok(Section {
         title: "Particle scenes and the stiff-spring limit".into(),
