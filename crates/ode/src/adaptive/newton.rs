@@ -1,0 +1,32 @@
+//! Newton settings of `trbdf2`'s stage solves.
+//!
+//! The linear algebra is the shared [`crate::linear::DenseLu`]. The
+//! iteration itself stays in `trbdf2`: its convergence test is tied to the
+//! adaptive error control (κ·tol in the same weighted norm, Hairer &
+//! Wanner's stopping rule), and the one factorization of W = I − dΔtJ also
+//! filters the error estimate, which [`crate::nonlinear::Newton`] does not
+//! expose.
+
+/// Settings of the simplified Newton iteration of an implicit stage.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct NewtonConfig {
+    /// Iteration cap per stage (default 8).
+    pub max_iters: usize,
+    /// Converged when η‖Δz‖ ≤ `kappa` in the weighted norm of the error
+    /// control, η = θ/(1 − θ) with θ the contraction rate (default 0.03,
+    /// Hairer & Wanner's recommendation for RADAU5, *Solving ODEs II* §IV.8).
+    pub kappa: f64,
+    /// Recompute J for the next step when the observed θ exceeds this
+    /// (default 0.3).
+    pub refresh_rate: f64,
+}
+
+impl Default for NewtonConfig {
+    fn default() -> Self {
+        NewtonConfig {
+            max_iters: 8,
+            kappa: 0.03,
+            refresh_rate: 0.3,
+        }
+    }
+}
