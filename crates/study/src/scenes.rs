@@ -463,27 +463,36 @@ fn invariants_page(s: &SceneRun) -> Page {
     e.legend = Legend::UpperRight;
     let mom: Vec<(f64, f64)> = series(&|x| (x.momentum.iter().map(|m| m * m).sum::<f64>()).sqrt());
     let mut p = Figure::new(
-        format!("{}: momentum and penetration", s.name),
+        format!("{}: linear momentum", s.name),
         Axis::lin("t [s]", 0.0, s.t_end),
-        Axis::lin_fit(
-            "|Σ m v| [kg m/s],  depth [m]",
-            mom.iter()
-                .map(|p| p.1)
-                .chain(s.report.samples.iter().map(|x| x.penetration)),
-        ),
+        Axis::lin_fit("|Σ m v| [kg m/s]", mom.iter().map(|p| p.1)),
     );
     let mut a = Series::indexed(0, "|momentum|", mom);
     a.marker_every = (t.len() / 12).max(1);
-    let mut b = Series::indexed(1, "penetration before response", series(&|x| x.penetration));
-    b.marker_every = (t.len() / 12).max(1);
-    let mut c = Series::indexed(
-        2,
-        "residual penetration",
-        series(&|x| x.residual_penetration),
+    p.series.push(a);
+    p.legend = Legend::UpperRight;
+    // Depths are millimetres while momentum is tens of kg m/s: on a shared
+    // axis the penetration curves would be flat lines at zero.
+    let mm = |f: &dyn Fn(&particles::Invariants) -> f64| -> Vec<(f64, f64)> {
+        series(f).into_iter().map(|(t, d)| (t, 1e3 * d)).collect()
+    };
+    let before = mm(&|x| x.penetration);
+    let after = mm(&|x| x.residual_penetration);
+    let mut q = Figure::new(
+        format!("{}: largest penetration", s.name),
+        Axis::lin("t [s]", 0.0, s.t_end),
+        Axis::lin_fit(
+            "depth [mm]",
+            before.iter().chain(&after).map(|p| p.1).chain([0.0]),
+        ),
     );
+    let mut b = Series::indexed(1, "before response", before);
+    b.marker_every = (t.len() / 12).max(1);
+    let mut c = Series::indexed(2, "after response", after);
     c.marker_every = (t.len() / 12).max(1);
-    p.series.extend([a, b, c]);
-    Page::grid(vec![e, p], 2, (720, 520))
+    q.series.extend([b, c]);
+    q.legend = Legend::UpperRight;
+    Page::grid(vec![e, p, q], 3, (620, 480))
 }
 
 /// Write figures, `scenes.json` and the README section.
