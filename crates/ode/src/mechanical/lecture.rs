@@ -3,10 +3,10 @@
 
 use super::solve::{ImplicitOptions, ImplicitSolver};
 use super::{
-    MechStepper, MechanicalSystem, VelocityHook, accel_from_force, check_step, finish_step,
+    MechStepper, MechanicalSystem, VelocityHook, accel, check_step, constant_method, finish_step,
 };
 use crate::OdeError;
-use crate::stepper::{Method, StepStats};
+use crate::stepper::StepStats;
 
 /// The lecture's Newmark method (slide "A Newmark Method..."):
 ///
@@ -136,8 +136,7 @@ impl LectureNewmark {
                 &mut self.u,
             )?;
         } else {
-            sys.force(t, x, &self.vh, &mut self.f);
-            accel_from_force(sys.inv_mass(), &self.f, &mut self.u);
+            accel(sys, t, x, &self.vh, &mut self.f, &mut self.u);
             stats.rhs_evals += 1;
         }
         for ((vi, v0), ui) in v.iter_mut().zip(&self.vh).zip(&self.u) {
@@ -147,17 +146,7 @@ impl LectureNewmark {
     }
 }
 
-impl Method for LectureNewmark {
-    fn id(&self) -> &str {
-        "lecture_newmark"
-    }
-    fn order(&self) -> u32 {
-        1
-    }
-    fn is_implicit(&self) -> bool {
-        true
-    }
-}
+constant_method!(LectureNewmark, "lecture_newmark", 1, true);
 
 impl<M: MechanicalSystem + ?Sized> MechStepper<M> for LectureNewmark {
     fn step(

@@ -335,13 +335,40 @@ fn check_state(t: f64, x: &[f64], v: &[f64]) -> Result<(), OdeError> {
     check_finite(t, v)
 }
 
-/// a = M⁻¹F with exact zeros on kinematic degrees of freedom (a NaN or
-/// infinite force on an infinite mass must not leak in as 0·∞).
-fn accel_from_force(inv_mass: &[f64], f: &[f64], a: &mut [f64]) {
-    for ((a, &w), &f) in a.iter_mut().zip(inv_mass).zip(f) {
+/// a = M⁻¹F(t, x, v), the force left in `f`, with exact zeros on kinematic
+/// degrees of freedom (a NaN or infinite force on an infinite mass must not
+/// leak in as 0·∞).
+fn accel<M: MechanicalSystem + ?Sized>(
+    sys: &M,
+    t: f64,
+    x: &[f64],
+    v: &[f64],
+    f: &mut [f64],
+    a: &mut [f64],
+) {
+    sys.force(t, x, v, f);
+    for ((a, &w), &f) in a.iter_mut().zip(sys.inv_mass()).zip(f.iter()) {
         *a = if w == 0.0 { 0.0 } else { w * f };
     }
 }
+
+/// [`Method`] for a scheme whose id, order and implicitness are constants.
+macro_rules! constant_method {
+    ($ty:ty, $id:literal, $order:literal, $implicit:literal) => {
+        impl $crate::stepper::Method for $ty {
+            fn id(&self) -> &str {
+                $id
+            }
+            fn order(&self) -> u32 {
+                $order
+            }
+            fn is_implicit(&self) -> bool {
+                $implicit
+            }
+        }
+    };
+}
+use constant_method;
 
 /// Finish a step: the end-of-step hook, then the prescribed path (last, so
 /// no hook can move a kinematic degree of freedom), then the finiteness check.

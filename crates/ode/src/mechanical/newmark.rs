@@ -1,7 +1,7 @@
 //! The Newmark β/γ family (slides "Newmark Methods").
 
 use super::solve::{ImplicitOptions, ImplicitSolver};
-use super::{MechStepper, MechanicalSystem, accel_from_force, check_step, finish_step};
+use super::{MechStepper, MechanicalSystem, accel, check_step, finish_step};
 use crate::OdeError;
 use crate::stepper::{Method, StepStats};
 
@@ -223,8 +223,7 @@ impl<M: MechanicalSystem + ?Sized> MechStepper<M> for Newmark {
         self.kept = false;
         let mut stats = StepStats::default();
         if !continued {
-            sys.force(t, x, v, &mut self.f);
-            accel_from_force(sys.inv_mass(), &self.f, &mut self.a);
+            accel(sys, t, x, v, &mut self.f, &mut self.a);
             stats.rhs_evals += 1;
         }
         let (b, g) = (self.beta, self.gamma);

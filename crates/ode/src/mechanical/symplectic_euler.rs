@@ -1,8 +1,8 @@
 //! Symplectic Euler: kick, then drift.
 
-use super::{MechStepper, MechanicalSystem, accel_from_force, check_step, finish_step};
+use super::{MechStepper, MechanicalSystem, accel, check_step, constant_method, finish_step};
 use crate::OdeError;
-use crate::stepper::{Method, StepStats};
+use crate::stepper::StepStats;
 
 /// Symplectic Euler (kick–drift), the lecture's forward Euler made
 /// multivalued (slide "Back to our problem..."):
@@ -35,17 +35,7 @@ impl SymplecticEuler {
     }
 }
 
-impl Method for SymplecticEuler {
-    fn id(&self) -> &str {
-        "symplectic_euler"
-    }
-    fn order(&self) -> u32 {
-        1
-    }
-    fn is_implicit(&self) -> bool {
-        false
-    }
-}
+constant_method!(SymplecticEuler, "symplectic_euler", 1, false);
 
 impl<M: MechanicalSystem + ?Sized> MechStepper<M> for SymplecticEuler {
     fn step(
@@ -57,8 +47,7 @@ impl<M: MechanicalSystem + ?Sized> MechStepper<M> for SymplecticEuler {
         v: &mut [f64],
     ) -> Result<StepStats, OdeError> {
         check_step(self.f.len(), sys, dt, x, v)?;
-        sys.force(t, x, v, &mut self.f);
-        accel_from_force(sys.inv_mass(), &self.f, &mut self.a);
+        accel(sys, t, x, v, &mut self.f, &mut self.a);
         for ((xi, vi), ai) in x.iter_mut().zip(v.iter_mut()).zip(&self.a) {
             *vi += dt * ai;
             *xi += dt * *vi;

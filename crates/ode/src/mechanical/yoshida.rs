@@ -1,8 +1,8 @@
 //! The fourth-order symplectic composition of Forest–Ruth and Yoshida.
 
-use super::{MechStepper, MechanicalSystem, accel_from_force, check_step, finish_step};
+use super::{MechStepper, MechanicalSystem, accel, check_step, constant_method, finish_step};
 use crate::OdeError;
-use crate::stepper::{Method, StepStats};
+use crate::stepper::StepStats;
 
 /// Yoshida's triple-jump weights: w₁ = 1/(2 − 2^{1/3}), w₀ = 1 − 2w₁
 /// (Yoshida 1990, Phys. Lett. A 150, eq. (4.9); Forest & Ruth 1990).
@@ -65,8 +65,7 @@ impl Yoshida4 {
         slot: usize,
     ) {
         let vv: &[f64] = if v_from_vt { &self.vt } else { v };
-        sys.force(t, x, vv, &mut self.f);
-        accel_from_force(sys.inv_mass(), &self.f, &mut self.k[slot]);
+        accel(sys, t, x, vv, &mut self.f, &mut self.k[slot]);
     }
 
     /// The kick v ← φ_{h}(v) of v' = a(t, x, v) at frozen (t, x).
@@ -101,17 +100,7 @@ impl Yoshida4 {
     }
 }
 
-impl Method for Yoshida4 {
-    fn id(&self) -> &str {
-        "yoshida4"
-    }
-    fn order(&self) -> u32 {
-        4
-    }
-    fn is_implicit(&self) -> bool {
-        false
-    }
-}
+constant_method!(Yoshida4, "yoshida4", 4, false);
 
 impl<M: MechanicalSystem + ?Sized> MechStepper<M> for Yoshida4 {
     fn step(
