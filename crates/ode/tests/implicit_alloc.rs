@@ -2,45 +2,18 @@
 //! (and a warm-up step): counted by a counting global allocator, per thread
 //! so parallel tests in this binary do not disturb each other.
 
+mod counting_alloc;
 mod implicit_common;
 
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
-
+use counting_alloc::allocations_in;
 use implicit_common::{CosSquare, Oscillator, Robertson, VanDerPol};
 use ode::implicit::{Dirk, ImplicitConfig};
 use ode::linear::CgParams;
 use ode::nonlinear::{FdScheme, LinearChoice, NewtonMode, NewtonParams};
 use ode::{Catalog, OdeSystem, Stepper};
 
-struct Counting;
-
-thread_local! {
-    static ALLOCS: Cell<u64> = const { Cell::new(0) };
-}
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        let _ = ALLOCS.try_with(|c| c.set(c.get() + 1));
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        unsafe { System.dealloc(ptr, layout) }
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        let _ = ALLOCS.try_with(|c| c.set(c.get() + 1));
-        unsafe { System.realloc(ptr, layout, new_size) }
-    }
-}
-
 #[global_allocator]
-static GLOBAL: Counting = Counting;
-
-fn allocations_in(f: impl FnOnce()) -> u64 {
-    let before = ALLOCS.with(|c| c.get());
-    f();
-    ALLOCS.with(|c| c.get()) - before
-}
+static GLOBAL: counting_alloc::Counting = counting_alloc::Counting;
 
 /// Steps `s` once (warm-up), then counts allocations over `steps` more.
 fn count<S: OdeSystem + ?Sized>(

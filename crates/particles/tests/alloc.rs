@@ -1,43 +1,15 @@
 //! No heap allocation inside a step once the buffers have been sized
 //! (counting global allocator; this file is its own test binary).
 
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
+// The same counting allocator as ode's `*_alloc` test binaries.
+#[path = "../../ode/tests/counting_alloc/mod.rs"]
+mod counting_alloc;
 
+use counting_alloc::allocs as count;
 use particles::Scene;
 
-struct Counting;
-
-thread_local! {
-    // Per thread: the test harness's own threads allocate at times of their
-    // choosing and must not be counted against the step.
-    static ALLOCS: Cell<usize> = const { Cell::new(0) };
-}
-
-fn bump() {
-    let _ = ALLOCS.try_with(|c| c.set(c.get() + 1));
-}
-
-fn count() -> usize {
-    ALLOCS.with(|c| c.get())
-}
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, l: Layout) -> *mut u8 {
-        bump();
-        unsafe { System.alloc(l) }
-    }
-    unsafe fn dealloc(&self, p: *mut u8, l: Layout) {
-        unsafe { System.dealloc(p, l) }
-    }
-    unsafe fn realloc(&self, p: *mut u8, l: Layout, n: usize) -> *mut u8 {
-        bump();
-        unsafe { System.realloc(p, l, n) }
-    }
-}
-
 #[global_allocator]
-static GLOBAL: Counting = Counting;
+static GLOBAL: counting_alloc::Counting = counting_alloc::Counting;
 
 #[test]
 fn steps_do_not_allocate_after_warm_up() {
