@@ -26,6 +26,7 @@ pub mod catalog;
 pub mod driver;
 pub mod error;
 pub mod explicit;
+pub mod fit;
 pub mod implicit;
 pub mod linear;
 pub mod mechanical;

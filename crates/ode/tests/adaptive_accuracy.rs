@@ -2,20 +2,10 @@
 //! FSAL evaluation counts, and one error per bad option.
 
 use ode::adaptive::{AdaptiveStepper, EmbeddedRk, Tolerances};
+use ode::fit::loglog_slope as slope;
 use ode::problems::{HarmonicOscillator, Kepler, Problem};
 use ode::solve::{Output, Scheme, SolveOptions, solve, solve_adaptive};
 use ode::{Catalog, Counted, OdeError, OdeSystem};
-
-/// Least-squares slope of log y against log x.
-fn slope(x: &[f64], y: &[f64]) -> f64 {
-    let lx: Vec<f64> = x.iter().map(|v| v.ln()).collect();
-    let ly: Vec<f64> = y.iter().map(|v| v.ln()).collect();
-    let n = lx.len() as f64;
-    let (mx, my) = (lx.iter().sum::<f64>() / n, ly.iter().sum::<f64>() / n);
-    let sxy: f64 = lx.iter().zip(&ly).map(|(a, b)| (a - mx) * (b - my)).sum();
-    let sxx: f64 = lx.iter().map(|a| (a - mx) * (a - mx)).sum();
-    sxy / sxx
-}
 
 fn max_abs_err(p: &dyn Problem, t: f64, y: &[f64]) -> f64 {
     let mut ex = vec![0.0; p.dim()];

@@ -1,6 +1,7 @@
 //! Collision response against the lecture's formulas and analytic motion
 //! (slides "Collision Response (Formulas)" to "Friction").
 
+use ode::fit::loglog_slope as slope;
 use particles::{
     Collider, Gravity, Material, ParticleSystem, Particles, Path, Shape, Side, Simulation,
 };
@@ -17,18 +18,6 @@ fn ground(material: Material) -> Collider {
         Side::Outside,
         material,
     )
-}
-
-/// Least-squares slope of log(err) against log(dt).
-fn slope(dts: &[f64], errs: &[f64]) -> f64 {
-    let n = dts.len() as f64;
-    let (lx, ly): (Vec<f64>, Vec<f64>) =
-        dts.iter().zip(errs).map(|(d, e)| (d.ln(), e.ln())).unzip();
-    let mx = lx.iter().sum::<f64>() / n;
-    let my = ly.iter().sum::<f64>() / n;
-    let sxy: f64 = lx.iter().zip(&ly).map(|(x, y)| (x - mx) * (y - my)).sum();
-    let sxx: f64 = lx.iter().map(|x| (x - mx) * (x - mx)).sum();
-    sxy / sxx
 }
 
 /// Drop a point ball from h₀ = 1 onto the ground with restitution e and

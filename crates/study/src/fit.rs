@@ -9,21 +9,14 @@
 /// assert!((study::fit::loglog_slope(&x, &y).unwrap() - 2.0).abs() < 1e-12);
 /// ```
 pub fn loglog_slope(x: &[f64], y: &[f64]) -> Option<f64> {
-    let pts: Vec<(f64, f64)> = x
+    let (x, y): (Vec<f64>, Vec<f64>) = x
         .iter()
         .zip(y)
         .filter(|(a, b)| a.is_finite() && b.is_finite() && **a > 0.0 && **b > 0.0)
-        .map(|(a, b)| (a.ln(), b.ln()))
-        .collect();
-    if pts.len() < 2 {
-        return None;
-    }
-    let n = pts.len() as f64;
-    let mx = pts.iter().map(|p| p.0).sum::<f64>() / n;
-    let my = pts.iter().map(|p| p.1).sum::<f64>() / n;
-    let sxx: f64 = pts.iter().map(|p| (p.0 - mx).powi(2)).sum();
-    let sxy: f64 = pts.iter().map(|p| (p.0 - mx) * (p.1 - my)).sum();
-    (sxx > 0.0).then(|| sxy / sxx)
+        .unzip();
+    // NaN only when all x coincide (or fewer than two pairs): no slope.
+    let p = ode::fit::loglog_slope(&x, &y);
+    (!p.is_nan()).then_some(p)
 }
 
 /// `n` points from `a` to `b` spaced evenly in log.

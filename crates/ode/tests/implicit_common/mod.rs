@@ -186,13 +186,7 @@ impl OdeSystem for Robertson {
     }
 }
 
-/// Least-squares slope of log(err) against log(dt).
-pub fn fitted_order(dts: &[f64], errs: &[f64]) -> f64 {
-    let xs: Vec<f64> = dts.iter().map(|d| d.ln()).collect();
-    let ys: Vec<f64> = errs.iter().map(|e| e.ln()).collect();
-    let n = xs.len() as f64;
-    let (mx, my) = (xs.iter().sum::<f64>() / n, ys.iter().sum::<f64>() / n);
-    let sxy: f64 = xs.iter().zip(&ys).map(|(x, y)| (x - mx) * (y - my)).sum();
-    let sxx: f64 = xs.iter().map(|x| (x - mx).powi(2)).sum();
-    sxy / sxx
-}
+/// Least-squares slope of ln(err) against ln(dt).
+// Not every binary that includes this module fits an order.
+#[allow(unused_imports)]
+pub use ode::fit::loglog_slope as fitted_order;

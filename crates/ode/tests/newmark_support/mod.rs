@@ -3,17 +3,10 @@
 
 use ode::mechanical::{DynMechStepper, MechEntry, catalog};
 
-/// Least-squares slope of log(err) against log(h).
-pub fn slope(h: &[f64], err: &[f64]) -> f64 {
-    let n = h.len() as f64;
-    let lx: Vec<f64> = h.iter().map(|v| v.ln()).collect();
-    let ly: Vec<f64> = err.iter().map(|v| v.ln()).collect();
-    let mx = lx.iter().sum::<f64>() / n;
-    let my = ly.iter().sum::<f64>() / n;
-    let sxy: f64 = lx.iter().zip(&ly).map(|(x, y)| (x - mx) * (y - my)).sum();
-    let sxx: f64 = lx.iter().map(|x| (x - mx) * (x - mx)).sum();
-    sxy / sxx
-}
+/// Least-squares slope of ln(err) against ln(h).
+// Not every binary that includes this module fits an order.
+#[allow(unused_imports)]
+pub use ode::fit::loglog_slope as slope;
 
 /// The catalog entry `id`.
 pub fn entry(id: &str) -> MechEntry {
