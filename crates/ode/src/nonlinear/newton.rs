@@ -544,25 +544,8 @@ impl Newton {
         stats: &mut StepStats,
     ) -> Result<(), OdeError> {
         self.ensure_f_j(sys, stats);
-        let op = IterationMatrix {
-            n: self.n,
-            c,
-            jac: &self.jac,
-            sys,
-            t: self.t_j,
-            y: &self.y_j,
-            f0: &self.f_j,
-            work: &self.jvp_work,
-            fd_evals: &self.fd_evals,
-            use_jvp: self.use_jvp,
-        };
-        let solver = self
-            .solver
-            .as_mut()
-            .expect("solver set up with the Jacobian");
         self.c_factored = None;
-        solver
-            .factor(&op)
+        self.with_operator(sys, c, |solver, op, _| solver.factor(op))
             .map_err(|e| OdeError::linear(t_step, e))?;
         stats.factorizations += 1;
         self.c_factored = Some(c);
@@ -577,6 +560,22 @@ impl Newton {
         c: f64,
         stats: &mut StepStats,
     ) -> Result<(), OdeError> {
+        let info = self
+            .with_operator(sys, c, |solver, op, delta| solver.solve_in_place(op, delta))
+            .map_err(|e| OdeError::linear(t_step, e))?;
+        stats.linear_solves += 1;
+        stats.cg_iters += info.iterations as u64;
+        Ok(())
+    }
+
+    /// Run `f` on the linear solver, W = I − cJ at the linearization point
+    /// and `self.delta`.
+    fn with_operator<S: OdeSystem + ?Sized, R>(
+        &mut self,
+        sys: &S,
+        c: f64,
+        f: impl FnOnce(&mut dyn LinearSolverDebug, &IterationMatrix<'_, S>, &mut [f64]) -> R,
+    ) -> R {
         let op = IterationMatrix {
             n: self.n,
             c,
@@ -593,12 +592,7 @@ impl Newton {
             .solver
             .as_mut()
             .expect("solver set up with the Jacobian");
-        let info = solver
-            .solve_in_place(&op, &mut self.delta)
-            .map_err(|e| OdeError::linear(t_step, e))?;
-        stats.linear_solves += 1;
-        stats.cg_iters += info.iterations as u64;
-        Ok(())
+        f(solver.as_mut(), &op, &mut self.delta)
     }
 
     /// Finite-difference J·v needs f at the linearization point.
