@@ -48,3 +48,9 @@ pub(crate) fn add_to(x: &mut [f64], i: usize, a: V3) {
     x[3 * i + 1] += a[1];
     x[3 * i + 2] += a[2];
 }
+/// Add `a` at particle i and −a at j: a pair force, equal and opposite.
+#[inline]
+pub(crate) fn add_pair(x: &mut [f64], i: usize, j: usize, a: V3) {
+    add_to(x, i, a);
+    add_to(x, j, scale(-1.0, a));
+}

@@ -5,7 +5,7 @@ use serde::Serialize;
 
 use super::{Energy, Force};
 use crate::store::Particles;
-use crate::v3::{V3, add_to, dot, get, scale, sub};
+use crate::v3::{V3, add_pair, dot, get, scale, sub};
 
 /// Pairwise monopole forces between the particles with non-zero charge q.
 ///
@@ -85,8 +85,7 @@ impl Force for Magnets {
             let d = sub(get(x, i), get(x, j));
             let s = dot(d, d) + e2;
             let fi = scale(c / (s * s.sqrt()), d);
-            add_to(f, i, fi);
-            add_to(f, j, scale(-1.0, fi));
+            add_pair(f, i, j, fi);
         }
     }
     fn add_dx(
@@ -109,8 +108,7 @@ impl Force for Magnets {
                 scale(c / s32, dd),
                 scale(3.0 * c * dot(d, dd) / (s32 * s), d),
             );
-            add_to(out, i, g);
-            add_to(out, j, scale(-1.0, g));
+            add_pair(out, i, j, g);
         }
         true
     }

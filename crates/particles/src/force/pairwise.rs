@@ -6,7 +6,7 @@ use serde::{Deserialize, Serialize};
 
 use super::{Energy, Force};
 use crate::store::Particles;
-use crate::v3::{add, add_to, dot, get, norm, scale, sub};
+use crate::v3::{add, add_pair, dot, get, norm, scale, sub};
 
 /// The Morse-type swarm potential of D'Orsogna et al. (Phys. Rev. Lett. 96,
 /// 104302, 2006): U(r) = C_r e^{−r/ℓ_r} − C_a e^{−r/ℓ_a} between every pair
@@ -70,8 +70,7 @@ impl Force for Pairwise {
     fn accumulate(&self, p: &Particles, _t: f64, x: &[f64], _v: &[f64], f: &mut [f64]) {
         self.for_pairs(p, x, |i, j, d, r| {
             let fi = scale(self.f_and_df(r).0 / r, d);
-            add_to(f, i, fi);
-            add_to(f, j, scale(-1.0, fi));
+            add_pair(f, i, j, fi);
         });
     }
     fn add_dx(
@@ -90,8 +89,7 @@ impl Force for Pairwise {
             let (f, df) = self.f_and_df(r);
             let en = dot(e, n);
             let g = add(scale(df * en, n), scale(f / r, sub(e, scale(en, n))));
-            add_to(out, i, g);
-            add_to(out, j, scale(-1.0, g));
+            add_pair(out, i, j, g);
         });
         true
     }

@@ -5,7 +5,7 @@ use serde::{Deserialize, Serialize};
 
 use super::{Energy, Force};
 use crate::store::Particles;
-use crate::v3::{V3, add, add_to, dot, get, norm, scale, sub};
+use crate::v3::{V3, add, add_pair, add_to, dot, get, norm, scale, sub};
 
 /// One spring between particles `a` and `b`.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -62,8 +62,7 @@ impl Force for Springs {
             let (n, l) = unit(sub(get(x, s.a), get(x, s.b)));
             let w = sub(get(v, s.a), get(v, s.b));
             let fa = scale(-s.k * (l - s.rest) - s.kd * dot(w, n), n);
-            add_to(f, s.a, fa);
-            add_to(f, s.b, scale(-1.0, fa));
+            add_pair(f, s.a, s.b, fa);
         }
     }
     fn add_dx(
@@ -89,8 +88,7 @@ impl Force for Springs {
             // Damping: −k_d/l [(w·n) P e + n (w·P e)], P = I − n nᵀ.
             let dmp = add(scale(dot(w, n), ep), scale(dot(w, ep), n));
             let g = add(scale(-s.k, el), scale(-s.kd / l, dmp));
-            add_to(out, s.a, g);
-            add_to(out, s.b, scale(-1.0, g));
+            add_pair(out, s.a, s.b, g);
         }
         true
     }
@@ -109,8 +107,7 @@ impl Force for Springs {
             }
             let (n, _) = unit(sub(get(x, s.a), get(x, s.b)));
             let g = scale(-s.kd * dot(sub(get(dv, s.a), get(dv, s.b)), n), n);
-            add_to(out, s.a, g);
-            add_to(out, s.b, scale(-1.0, g));
+            add_pair(out, s.a, s.b, g);
         }
         true
     }
