@@ -130,13 +130,13 @@ fn kinetic_friction_stops_after_analytic_distance() {
     assert!(slope(&dts, &errs) > 0.8, "{errs:?}");
 }
 
-/// Particle released at rest on a slope of angle θ; returns its distance
-/// travelled after `t` seconds.
-fn on_slope(theta: f64, mu_s: f64, mu_k: f64, dt: f64, t: f64) -> f64 {
+/// One unit mass at rest at the origin, under gravity, on a plane through
+/// the origin inclined at θ (no restitution, friction μ_s, μ_k).
+fn on_slope_system(theta: f64, mu_s: f64, mu_k: f64) -> ParticleSystem<(Gravity,)> {
     let mut p = Particles::new();
     p.push_dynamic(1.0, [0.0; 3], [0.0; 3]);
     let n = [-theta.sin(), theta.cos(), 0.0];
-    let sys = ParticleSystem::new(p, (Gravity::new([0.0, -G, 0.0]),)).with_collider(Collider::new(
+    ParticleSystem::new(p, (Gravity::new([0.0, -G, 0.0]),)).with_collider(Collider::new(
         Shape::Plane {
             point: [0.0; 3],
             normal: n,
@@ -147,7 +147,13 @@ fn on_slope(theta: f64, mu_s: f64, mu_k: f64, dt: f64, t: f64) -> f64 {
             static_friction: mu_s,
             kinetic_friction: mu_k,
         },
-    ));
+    ))
+}
+
+/// Particle released at rest on a slope of angle θ; returns its distance
+/// travelled after `t` seconds.
+fn on_slope(theta: f64, mu_s: f64, mu_k: f64, dt: f64, t: f64) -> f64 {
+    let sys = on_slope_system(theta, mu_s, mu_k);
     let mut sim = Simulation::new(sys, "symplectic_euler", dt).unwrap();
     sim.run(t, 1000, |_, _, _| {}).unwrap();
     let x = sim.x();
@@ -427,21 +433,7 @@ fn lecture_newmark_half_step_hook_removes_the_creep_of_static_friction() {
     // does not creep at all; end-of-step-only schemes creep by g sinθ Δt² per
     // step (see the slope test above).
     let theta = f64::atan(0.4);
-    let mut p = Particles::new();
-    p.push_dynamic(1.0, [0.0; 3], [0.0; 3]);
-    let n = [-theta.sin(), theta.cos(), 0.0];
-    let sys = ParticleSystem::new(p, (Gravity::new([0.0, -G, 0.0]),)).with_collider(Collider::new(
-        Shape::Plane {
-            point: [0.0; 3],
-            normal: n,
-        },
-        Side::Outside,
-        Material {
-            restitution: 0.0,
-            static_friction: 0.5,
-            kinetic_friction: 0.3,
-        },
-    ));
+    let sys = on_slope_system(theta, 0.5, 0.3);
     let mut sim = Simulation::new(sys, "lecture_newmark", 1e-3).unwrap();
     sim.run(1.0, 1000, |_, _, _| {}).unwrap();
     let d = (sim.x()[0].powi(2) + sim.x()[1].powi(2)).sqrt();

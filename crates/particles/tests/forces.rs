@@ -35,8 +35,8 @@ fn magnet_force_matches_formula_in_size_and_sign() {
     }
 }
 
-#[test]
-fn undamped_spring_pair_energy_stays_bounded_under_symplectic_euler() {
+/// Two masses (1 and 2) on an undamped spring, stretched and moving.
+fn spring_pair() -> ParticleSystem<(Springs,)> {
     let mut p = Particles::new();
     p.push_dynamic(1.0, [0.0; 3], [0.0, 0.3, 0.0]);
     p.push_dynamic(2.0, [1.2, 0.0, 0.0], [0.0; 3]);
@@ -47,8 +47,12 @@ fn undamped_spring_pair_energy_stays_bounded_under_symplectic_euler() {
         kd: 0.0,
         rest: 1.0,
     }]);
-    let sys = ParticleSystem::new(p, (springs,));
-    let mut sim = Simulation::new(sys, "symplectic_euler", 0.01).unwrap();
+    ParticleSystem::new(p, (springs,))
+}
+
+#[test]
+fn undamped_spring_pair_energy_stays_bounded_under_symplectic_euler() {
+    let mut sim = Simulation::new(spring_pair(), "symplectic_euler", 0.01).unwrap();
     let e0 = sim.invariants().total;
     let mut dev = Vec::with_capacity(10_000);
     for _ in 0..10_000 {
@@ -65,18 +69,7 @@ fn undamped_spring_pair_energy_stays_bounded_under_symplectic_euler() {
         "energy drifts: early {early}, late {late}"
     );
     // Forward Euler on the same system gains energy without bound.
-    let mut p = Particles::new();
-    p.push_dynamic(1.0, [0.0; 3], [0.0, 0.3, 0.0]);
-    p.push_dynamic(2.0, [1.2, 0.0, 0.0], [0.0; 3]);
-    let springs = Springs(vec![Spring {
-        a: 0,
-        b: 1,
-        k: 100.0,
-        kd: 0.0,
-        rest: 1.0,
-    }]);
-    let mut fe =
-        Simulation::new(ParticleSystem::new(p, (springs,)), "forward_euler", 0.01).unwrap();
+    let mut fe = Simulation::new(spring_pair(), "forward_euler", 0.01).unwrap();
     for _ in 0..2000 {
         fe.step().unwrap();
     }
