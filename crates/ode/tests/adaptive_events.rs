@@ -107,21 +107,23 @@ fn terminal_event_stops_at_the_floor() {
     assert_eq!(*s.t.last().unwrap(), s.t_end);
 }
 
+/// y' = 1: a linear solution, so an embedded error estimate is 0 on it.
+struct Ramp;
+impl OdeSystem for Ramp {
+    fn dim(&self) -> usize {
+        1
+    }
+    fn rhs(&self, _t: f64, _y: &[f64], d: &mut [f64]) {
+        d[0] = 1.0;
+    }
+}
+
 /// y' = 1 from 0: one step of size 1 (adaptive with h0 = 1, the estimate is
 /// 0 on a linear solution; fixed with Δt = 1). g = (y − 0.4)(y − 0.6) is
 /// positive at both ends of the step, so only sampling the interpolant
 /// inside the step sees its two zeros; both are found, in order.
 #[test]
 fn two_sign_changes_inside_one_step_are_found() {
-    struct Ramp;
-    impl OdeSystem for Ramp {
-        fn dim(&self) -> usize {
-            1
-        }
-        fn rhs(&self, _t: f64, _y: &[f64], d: &mut [f64]) {
-            d[0] = 1.0;
-        }
-    }
     let cat = Catalog::standard();
     for (id, scheme) in [
         ("dopri5", Scheme::adaptive(1e-6, 1e-6)),
@@ -148,33 +150,16 @@ fn two_sign_changes_inside_one_step_are_found() {
 fn output_times_cost_no_extra_steps() {
     let cat = Catalog::standard();
     let y0 = [1.0, 0.0];
-    let plain = solve(
-        &cat,
-        "dopri5",
-        &Scheme::adaptive(1e-9, 1e-12),
-        &Ball,
-        0.0,
-        0.4,
-        &y0,
-        &SolveOptions::default(),
-    )
-    .unwrap();
+    let run = |opts: &SolveOptions<'_>| {
+        let scheme = Scheme::adaptive(1e-9, 1e-12);
+        solve(&cat, "dopri5", &scheme, &Ball, 0.0, 0.4, &y0, opts).unwrap()
+    };
+    let plain = run(&SolveOptions::default());
     let times: Vec<f64> = (0..=40).map(|k| k as f64 * 0.01).collect();
-    let opts = SolveOptions {
+    let dense = run(&SolveOptions {
         output: Output::Times(times.clone()),
         ..Default::default()
-    };
-    let dense = solve(
-        &cat,
-        "dopri5",
-        &Scheme::adaptive(1e-9, 1e-12),
-        &Ball,
-        0.0,
-        0.4,
-        &y0,
-        &opts,
-    )
-    .unwrap();
+    });
     assert_eq!(plain.stats.accepted, dense.stats.accepted);
     assert_eq!(plain.stats.work.rhs_evals, dense.stats.work.rhs_evals);
     assert_eq!(dense.t, times);
@@ -187,15 +172,6 @@ fn output_times_cost_no_extra_steps() {
 /// (only the step's end) the two zeros are invisible.
 #[test]
 fn one_sample_per_step_misses_the_pair() {
-    struct Ramp;
-    impl OdeSystem for Ramp {
-        fn dim(&self) -> usize {
-            1
-        }
-        fn rhs(&self, _t: f64, _y: &[f64], d: &mut [f64]) {
-            d[0] = 1.0;
-        }
-    }
     let opts = SolveOptions {
         h0: Some(1.0),
         event_samples: 1,
