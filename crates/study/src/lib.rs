@@ -53,10 +53,11 @@ pub enum StudyError {
     NoMethods(Vec<String>),
 }
 
-/// Which study to run.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+/// Which study to run (also the `study` binary's subcommands, whose help
+/// text is these variants' docs).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::Subcommand)]
 pub enum Study {
-    /// Every study, then `README.md`.
+    /// Every study, then README.md in the output directory.
     All,
     /// Stability regions, order stars, boundaries, Δt sweeps.
     Stability,

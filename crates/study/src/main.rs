@@ -4,13 +4,13 @@ use std::io::IsTerminal;
 use std::path::PathBuf;
 
 use anyhow::Context;
-use clap::{Parser, Subcommand};
+use clap::Parser;
 
 #[derive(Parser)]
 #[command(version, about = "Regenerate the odelab reports")]
 struct Cli {
     #[command(subcommand)]
-    study: Which,
+    study: study::Study,
     /// Output directory.
     #[arg(long, global = true, default_value = "reports")]
     out: PathBuf,
@@ -22,22 +22,6 @@ struct Cli {
     methods: Option<Vec<String>>,
 }
 
-#[derive(Subcommand, Clone, Copy)]
-enum Which {
-    /// Every study, then reports/README.md.
-    All,
-    /// Stability regions, order stars, boundaries, Δt sweeps.
-    Stability,
-    /// Convergence orders.
-    Convergence,
-    /// Work-precision diagrams.
-    WorkPrecision,
-    /// Newmark spectral analysis.
-    Newmark,
-    /// Particle scenes and the stiff-spring study.
-    Scenes,
-}
-
 fn main() -> anyhow::Result<()> {
     let cli = Cli::parse();
     let mut cfg = study::Config::new(cli.out.clone());
@@ -46,15 +30,7 @@ fn main() -> anyhow::Result<()> {
     if let Some(ids) = &cli.methods {
         cfg.filter_methods(ids)?;
     }
-    let which = match cli.study {
-        Which::All => study::Study::All,
-        Which::Stability => study::Study::Stability,
-        Which::Convergence => study::Study::Convergence,
-        Which::WorkPrecision => study::Study::WorkPrecision,
-        Which::Newmark => study::Study::Newmark,
-        Which::Scenes => study::Study::Scenes,
-    };
-    let summary = study::run(which, &cfg)
+    let summary = study::run(cli.study, &cfg)
         .with_context(|| format!("writing reports into {}", cli.out.display()))?;
     println!("wrote {} in {:.1} s", cli.out.display(), summary.seconds);
     Ok(())
