@@ -1,6 +1,7 @@
 //! Collision response against the lecture's formulas and analytic motion
 //! (slides "Collision Response (Formulas)" to "Friction").
 
+use ode::fit::loglog_slope as slope;
 use particles::{
     Collider, Gravity, Material, ParticleSystem, Particles, Path, Shape, Side, Simulation,
 };
@@ -17,18 +18,6 @@ fn ground(material: Material) -> Collider {
         Side::Outside,
         material,
     )
-}
-
-/// Least-squares slope of log(err) against log(dt).
-fn slope(dts: &[f64], errs: &[f64]) -> f64 {
-    let n = dts.len() as f64;
-    let (lx, ly): (Vec<f64>, Vec<f64>) =
-        dts.iter().zip(errs).map(|(d, e)| (d.ln(), e.ln())).unzip();
-    let mx = lx.iter().sum::<f64>() / n;
-    let my = ly.iter().sum::<f64>() / n;
-    let sxy: f64 = lx.iter().zip(&ly).map(|(x, y)| (x - mx) * (y - my)).sum();
-    let sxx: f64 = lx.iter().map(|x| (x - mx) * (x - mx)).sum();
-    sxy / sxx
 }
 
 /// Drop a point ball from h₀ = 1 onto the ground with restitution e and
@@ -141,13 +130,13 @@ fn kinetic_friction_stops_after_analytic_distance() {
     assert!(slope(&dts, &errs) > 0.8, "{errs:?}");
 }
 
-/// Particle released at rest on a slope of angle θ; returns its distance
-/// travelled after `t` seconds.
-fn on_slope(theta: f64, mu_s: f64, mu_k: f64, dt: f64, t: f64) -> f64 {
+/// One unit mass at rest at the origin, under gravity, on a plane through
+/// the origin inclined at θ (no restitution, friction μ_s, μ_k).
+fn on_slope_system(theta: f64, mu_s: f64, mu_k: f64) -> ParticleSystem<(Gravity,)> {
     let mut p = Particles::new();
     p.push_dynamic(1.0, [0.0; 3], [0.0; 3]);
     let n = [-theta.sin(), theta.cos(), 0.0];
-    let sys = ParticleSystem::new(p, (Gravity::new([0.0, -G, 0.0]),)).with_collider(Collider::new(
+    ParticleSystem::new(p, (Gravity::new([0.0, -G, 0.0]),)).with_collider(Collider::new(
         Shape::Plane {
             point: [0.0; 3],
             normal: n,
@@ -158,7 +147,13 @@ fn on_slope(theta: f64, mu_s: f64, mu_k: f64, dt: f64, t: f64) -> f64 {
             static_friction: mu_s,
             kinetic_friction: mu_k,
         },
-    ));
+    ))
+}
+
+/// Particle released at rest on a slope of angle θ; returns its distance
+/// travelled after `t` seconds.
+fn on_slope(theta: f64, mu_s: f64, mu_k: f64, dt: f64, t: f64) -> f64 {
+    let sys = on_slope_system(theta, mu_s, mu_k);
     let mut sim = Simulation::new(sys, "symplectic_euler", dt).unwrap();
     sim.run(t, 1000, |_, _, _| {}).unwrap();
     let x = sim.x();
@@ -438,21 +433,7 @@ fn lecture_newmark_half_step_hook_removes_the_creep_of_static_friction() {
     // does not creep at all; end-of-step-only schemes creep by g sinθ Δt² per
     // step (see the slope test above).
     let theta = f64::atan(0.4);
-    let mut p = Particles::new();
-    p.push_dynamic(1.0, [0.0; 3], [0.0; 3]);
-    let n = [-theta.sin(), theta.cos(), 0.0];
-    let sys = ParticleSystem::new(p, (Gravity::new([0.0, -G, 0.0]),)).with_collider(Collider::new(
-        Shape::Plane {
-            point: [0.0; 3],
-            normal: n,
-        },
-        Side::Outside,
-        Material {
-            restitution: 0.0,
-            static_friction: 0.5,
-            kinetic_friction: 0.3,
-        },
-    ));
+    let sys = on_slope_system(theta, 0.5, 0.3);
     let mut sim = Simulation::new(sys, "lecture_newmark", 1e-3).unwrap();
     sim.run(1.0, 1000, |_, _, _| {}).unwrap();
     let d = (sim.x()[0].powi(2) + sim.x()[1].powi(2)).sqrt();
