@@ -214,3 +214,88 @@ fn wrong_type_reports_its_path() {
         other => panic!("{other:?}"),
     }
 }
+
+#[test]
+fn missing_or_non_positive_mass_in_generated_particles() {
+    // A dynamic particle without a mass is as invalid as one with mass 0.
+    let mut v = base();
+    v["particles"][1]
+        .as_object_mut()
+        .unwrap()
+        .remove("mass")
+        .unwrap();
+    let (f, a) = out_of_range(&v.to_string());
+    assert_eq!(
+        (f.as_str(), a),
+        ("particles[1].mass", "> 0 for a dynamic particle")
+    );
+    // Lattices and cloths generate dynamic particles from one mass.
+    let mut v = base();
+    v["lattices"] = serde_json::json!([{
+        "origin": [0.0, 2.0, 0.0], "spacing": [0.1, 0.1, 0.1], "counts": [2, 2, 1],
+        "mass": 0.0
+    }]);
+    let (f, a) = out_of_range(&v.to_string());
+    assert_eq!(
+        (f.as_str(), a),
+        ("lattices[0].mass", "> 0 for a dynamic particle")
+    );
+    let mut v = base();
+    v["cloths"] = serde_json::json!([{
+        "origin": [0.0, 2.0, 0.0], "u": [0.1, 0.0, 0.0], "w": [0.0, 0.0, 0.1],
+        "nu": 3, "nw": 3, "mass": -1.0, "k": 10.0
+    }]);
+    let (f, a) = out_of_range(&v.to_string());
+    assert_eq!(
+        (f.as_str(), a),
+        ("cloths[0].mass", "> 0 for a dynamic particle")
+    );
+}
+
+#[test]
+fn zero_normal_of_a_polyhedron_face() {
+    let mut v = base();
+    v["colliders"][0]["shape"] = serde_json::json!({ "polyhedron": { "planes": [
+        [[0.0, 0.0, 0.0], [0.0, 1.0, 0.0]],
+        [[0.0, 1.0, 0.0], [0.0, 0.0, 0.0]]
+    ] } });
+    let (f, a) = out_of_range(&v.to_string());
+    assert_eq!(
+        (f.as_str(), a),
+        (
+            "colliders[0].shape.polyhedron.planes[1][1]",
+            "a non-zero vector"
+        )
+    );
+}
+
+#[test]
+fn spring_from_a_missing_particle_and_to_itself() {
+    let text = with(&["forces", "springs", "0", "a"], serde_json::json!(2));
+    match Scene::from_json(&text) {
+        Err(ParticleError::MissingParticle {
+            field,
+            index,
+            count,
+        }) => assert_eq!(
+            (field.as_str(), index, count),
+            ("forces.springs[0].a", 2, 2)
+        ),
+        other => panic!("{other:?}"),
+    }
+    let text = with(&["forces", "springs", "0", "b"], serde_json::json!(0));
+    let (f, _) = out_of_range(&text);
+    assert_eq!(f, "forces.springs[0].b");
+}
+
+#[test]
+fn non_finite_dt_is_an_error_naming_dt() {
+    // JSON has no NaN or infinity; a literal that overflows f64 is refused
+    // by the parser, at the field's path.
+    let text = base().to_string().replace("\"dt\":0.01", "\"dt\":1e400");
+    assert!(text.contains("1e400"), "{text}");
+    match Scene::from_json(&text) {
+        Err(ParticleError::Parse { path, .. }) => assert_eq!(path, "dt"),
+        other => panic!("{other:?}"),
+    }
+}

@@ -46,10 +46,18 @@ fn quick_all_writes_every_contract_file_with_every_method() {
     let out = temp_dir("all");
     let mut cfg = Config::new(out.clone());
     cfg.quick = true;
+    // A method registered in the catalog must reach every study without a
+    // change in `study` (issue 7): Kutta's method rides along in the full
+    // `study all` run and is looked for in every contract file below.
+    cfg.catalog.register_tableau(kutta3()).unwrap();
     let summary = study::run(Study::All, &cfg).expect("study all --quick runs");
     assert!(summary.seconds > 0.0);
     assert!(out.join("README.md").is_file());
-    let ids: Vec<String> = Catalog::standard().ids().map(String::from).collect();
+    let ids: Vec<String> = cfg.catalog.ids().map(String::from).collect();
+    assert!(ids.iter().any(|i| i == "kutta3_test"));
+    for id in Catalog::standard().ids() {
+        assert!(ids.iter().any(|i| i == id), "{id} missing from the catalog");
+    }
 
     let st = read(out.join("stability.json"));
     let methods = st["methods"].as_array().expect("methods array");
@@ -96,6 +104,28 @@ fn quick_all_writes_every_contract_file_with_every_method() {
             );
         }
     }
+    json_numbers_agree_with_theory(&st, &cv);
+
+    let wp = read(out.join("work_precision.json"));
+    let runs = wp["runs"].as_array().expect("runs array");
+    for id in &ids {
+        let mine: Vec<&Value> = runs.iter().filter(|r| r["method"] == id.as_str()).collect();
+        // Every method runs the non-stiff and the stiff set: six problems.
+        assert_eq!(mine.len(), 6, "{id}: {} work-precision runs", mine.len());
+        for r in mine {
+            for key in ["problem", "method", "points"] {
+                assert!(r.get(key).is_some(), "{id}: key {key} missing");
+            }
+            let points = r["points"].as_array().expect("points array");
+            assert!(!points.is_empty(), "{id} on {}: no points", r["problem"]);
+            for p in points {
+                for key in ["setting", "error", "rhs_evals", "seconds"] {
+                    assert!(p.get(key).is_some(), "{id}: point key {key} missing");
+                }
+            }
+        }
+    }
+
     let nm = read(out.join("newmark.json"));
     let schemes = nm["schemes"].as_array().expect("schemes array");
     for e in ode::mechanical::catalog() {
@@ -115,7 +145,86 @@ fn quick_all_writes_every_contract_file_with_every_method() {
             assert!(s.get(key).is_some(), "{}: key {key} missing", e.id);
         }
     }
+    // Central difference (β = 0, γ = ½): Ω_c = 1/√(γ/2 − β) = 2, computed
+    // and stepped, as written to the file.
+    let cd = schemes
+        .iter()
+        .find(|s| s["id"] == "central_difference")
+        .unwrap();
+    for key in ["critical_omega_dt", "critical_omega_dt_stepped"] {
+        let v = cd[key].as_f64().unwrap_or_else(|| panic!("{key}: {cd}"));
+        assert!((v - 2.0).abs() < 1e-6, "central_difference {key} = {v}");
+    }
+    // Average acceleration (2β ≥ γ = ½) is unconditionally stable: null.
+    let aa = schemes
+        .iter()
+        .find(|s| s["id"] == "average_acceleration")
+        .unwrap();
+    assert!(aa["critical_omega_dt"].is_null() && aa["critical_omega_dt_stepped"].is_null());
     let _ = std::fs::remove_dir_all(&out);
+}
+
+/// The numbers as written to `stability.json` and `convergence.json` (not
+/// the in-memory structs): forward Euler's boundary −2 (|1 + x| = 1), RK4's
+/// −2.785293563 (Hairer–Wanner II, Table IV.2.1), Kutta's order-3 method the
+/// 3-stage order-3 root −2.5127453 (1 + x + x²/2 + x³/6 = −1), `null` for
+/// every A-stable method, and every fitted order on a non-stiff problem in
+/// its asymptotic range within ±0.1 of the method's order.
+fn json_numbers_agree_with_theory(st: &Value, cv: &Value) {
+    let methods = st["methods"].as_array().unwrap();
+    let method = |id: &str| methods.iter().find(|m| m["id"] == id).unwrap();
+    for (id, boundary) in [
+        ("forward_euler", -2.0),
+        ("rk4", -2.785_293_563),
+        ("kutta3_test", -2.512_745_3),
+    ] {
+        let m = method(id);
+        for key in ["real_axis_left", "real_axis_left_stepped"] {
+            let v = m[key].as_f64().unwrap_or_else(|| panic!("{id} {key}: {m}"));
+            assert!(
+                (v - boundary).abs() < 1e-6,
+                "{id} {key} = {v}, theory {boundary}"
+            );
+        }
+    }
+    let mut a_stable = 0;
+    for m in methods {
+        if m["a_stable"] == true {
+            a_stable += 1;
+            for key in [
+                "real_axis_left",
+                "real_axis_left_stepped",
+                "imag_axis_limit",
+            ] {
+                assert!(m[key].is_null(), "A-stable {}: {key} = {}", m["id"], m[key]);
+            }
+        }
+    }
+    // backward Euler, trapezoidal, implicit midpoint, SDIRK2/3, TR-BDF2.
+    assert!(a_stable >= 6, "only {a_stable} A-stable methods");
+    let mut checked = std::collections::BTreeSet::new();
+    for r in cv["runs"].as_array().unwrap() {
+        if r["stiff"] == true || r["asymptotic"] != true || r["fitted_order"].is_null() {
+            continue;
+        }
+        let (p, q) = (
+            r["fitted_order"].as_f64().unwrap(),
+            r["expected_order"].as_f64().unwrap(),
+        );
+        assert!(
+            (p - q).abs() <= 0.1,
+            "{} on {}: fitted {p}, expected {q}",
+            r["method"],
+            r["problem"]
+        );
+        checked.insert(r["method"].as_str().unwrap().to_string());
+    }
+    for id in ["forward_euler", "ssp_rk2", "ssp_rk3", "rk4", "kutta3_test"] {
+        assert!(
+            checked.contains(id),
+            "{id}: no asymptotic order in the file"
+        );
+    }
 }
 
 #[test]
@@ -238,12 +347,15 @@ fn forward_euler_example_matches_the_lecture() {
 
 #[test]
 fn fitted_orders_agree_with_theory() {
-    let r = convergence::analyze(
-        &Catalog::standard(),
-        &convergence::Options::new(false),
-        false,
-    )
-    .unwrap();
+    // Stiff problems are reported only (order reduction by design), so the
+    // sweep leaves them out here; a work cap of 2·10⁵ steps × dimension still
+    // puts ≥ 5 points of every method in the fit window.
+    let opts = convergence::Options {
+        skip_stiff: true,
+        work_cap: 200_000,
+        ..convergence::Options::new(false)
+    };
+    let r = convergence::analyze(&Catalog::standard(), &opts, false).unwrap();
     for run in &r.runs {
         // Where the error curve is a straight line (both halves of the fit
         // window agree), its slope must be the method's order. Stiff
