@@ -1,0 +1,109 @@
+//! No heap allocation per step for the adaptive stiff method `trbdf2`
+//! (project rule: steppers own preallocated workspaces), counted by a
+//! counting global allocator in this test binary of its own: fixed-size
+//! `step` calls after a warm-up allocate nothing, and an adaptive solve of
+//! thousands of steps allocates exactly as much as one of a few dozen (all
+//! set-up, none per step). The other adaptive pairs are covered by
+//! `adaptive_alloc.rs`, the DIRK family by `implicit_alloc.rs`.
+
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
+
+use ode::adaptive::{Tolerances, TrBdf2};
+use ode::problems::{Problem, Robertson, VanDerPol};
+use ode::solve::{Output, SolveOptions, solve_adaptive};
+use ode::{OdeSystem, Stepper};
+
+struct Counting;
+
+thread_local! {
+    // Per thread: the test harness allocates on its own threads.
+    static ALLOCS: Cell<u64> = const { Cell::new(0) };
+}
+
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, l: Layout) -> *mut u8 {
+        ALLOCS.with(|c| c.set(c.get() + 1));
+        unsafe { System.alloc(l) }
+    }
+    unsafe fn dealloc(&self, p: *mut u8, l: Layout) {
+        unsafe { System.dealloc(p, l) }
+    }
+    unsafe fn realloc(&self, p: *mut u8, l: Layout, n: usize) -> *mut u8 {
+        ALLOCS.with(|c| c.set(c.get() + 1));
+        unsafe { System.realloc(p, l, n) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+fn allocs() -> u64 {
+    ALLOCS.with(|c| c.get())
+}
+
+#[test]
+fn fixed_steps_of_trbdf2_do_not_allocate() {
+    // The counter does count.
+    let before = allocs();
+    drop(std::hint::black_box(vec![0u8; 16]));
+    assert_eq!(allocs() - before, 1);
+
+    let vdp = VanDerPol::new(1000.0);
+    let rob = Robertson;
+    // Robertson starts past its initial layer, from the published state at
+    // t = 0.4 (SUNDIALS cvRoberts_dns): from y₀ = (1, 0, 0) itself the
+    // fixed-step Newton, which only uses J(t₀, y₀), fails (see the audit
+    // report); that is a robustness question, not an allocation one.
+    let systems: [(&dyn OdeSystem, Vec<f64>, f64, f64); 2] = [
+        (&vdp, vdp.y0(), 0.0, 1e-3),
+        (&rob, vec![9.8517e-01, 3.3864e-05, 1.4794e-02], 0.4, 1e-2),
+    ];
+    for (sys, y0, t0, dt) in systems {
+        let mut s = TrBdf2::new(sys.dim());
+        let mut y = y0.clone();
+        // Warm-up: the first step evaluates and factors the Jacobian.
+        Stepper::<dyn OdeSystem>::step(&mut s, sys, t0, dt, &mut y).unwrap();
+        let before = allocs();
+        let mut newton = 0;
+        for k in 1..21 {
+            let t = t0 + k as f64 * dt;
+            let st = Stepper::<dyn OdeSystem>::step(&mut s, sys, t, dt, &mut y).unwrap();
+            newton += st.newton_iters;
+        }
+        let n = allocs() - before;
+        assert_eq!(
+            n,
+            0,
+            "trbdf2 on dim {}: {n} allocations in 20 steps",
+            sys.dim()
+        );
+        // Newton did run: the steps were implicit, not trivial.
+        assert!(newton >= 20, "{newton} Newton iterations");
+        assert!(y.iter().all(|v| v.is_finite()));
+    }
+}
+
+#[test]
+fn adaptive_trbdf2_allocations_do_not_grow_with_the_step_count() {
+    let p = Robertson;
+    let y0 = p.y0();
+    let opts = SolveOptions {
+        output: Output::Final,
+        ..Default::default()
+    };
+    let run = |rtol: f64| {
+        let mut m = TrBdf2::new(3);
+        let tol = Tolerances::new(rtol, 1e-3 * rtol, 3).unwrap();
+        let before = allocs();
+        let s = solve_adaptive(&mut m, &p, 0.0, 40.0, &y0, &tol, &opts).unwrap();
+        let n = allocs() - before;
+        (n, s.stats.accepted + s.stats.rejected)
+    };
+    let (loose, n_loose) = run(1e-3);
+    let (tight, n_tight) = run(1e-8);
+    // A second-order method: ~10^(5/3) ≈ 46 times more steps at 10⁵ times
+    // the accuracy; ask for at least 4 times.
+    assert!(n_tight > 4 * n_loose, "{n_tight} vs {n_loose} steps");
+    assert_eq!(loose, tight, "allocations grew with the step count");
+}
