@@ -350,3 +350,77 @@ fn fixed_step_orders_of_the_adaptive_ids() {
         );
     }
 }
+
+/// Tolerance proportionality of the adaptive stiff method. `trbdf2`
+/// controls a local error estimate of order 3 (‖e‖ ∝ Δt³) and advances a
+/// second-order solution, so Δt ∝ tol^(1/3) and the global error ∝ Δt² ∝
+/// tol^(2/3): the rate its order predicts is 2/3, not 1. Claims tested on
+/// the harmonic oscillator x'' = −x over [0, 10] (exact solution), rtol =
+/// atol = 1e-3 … 1e-10: the fitted slope is 2/3 ± 0.1, and the error stays
+/// below 20·tol^(2/3) (a stated bound; the constant measured was ≈ 1).
+#[test]
+fn trbdf2_error_follows_tolerance_to_the_two_thirds() {
+    let cat = Catalog::standard();
+    let p = HarmonicOscillator::new(1.0);
+    let t1 = 10.0;
+    let e: Vec<f64> = TOLS
+        .iter()
+        .map(|&tol| {
+            let opts = SolveOptions {
+                output: Output::Final,
+                ..Default::default()
+            };
+            let s = solve(
+                &cat,
+                "trbdf2",
+                &Scheme::adaptive(tol, tol),
+                &p,
+                0.0,
+                t1,
+                &p.y0(),
+                &opts,
+            )
+            .unwrap();
+            max_abs_err(&p, t1, &s.y_end)
+        })
+        .collect();
+    let k = slope(&TOLS, &e);
+    assert!((k - 2.0 / 3.0).abs() < 0.1, "trbdf2: slope {k} ({e:?})");
+    for (err, tol) in e.iter().zip(&TOLS) {
+        assert!(
+            *err < 20.0 * tol.powf(2.0 / 3.0),
+            "trbdf2: error {err:e} at tol {tol:e}"
+        );
+    }
+}
+
+/// Dense output of `trbdf2`: the cubic Hermite interpolant through
+/// (y₀, f₀) and (y₁, f₁) is exact to O(h⁴) and y₁ carries the O(h³) local
+/// error, so between steps the error is O(h^(p*+1)) with p* = 2, the
+/// stated dense order. One step from the exact y(0), read at θ = 0.4,
+/// slope over 5 step sizes.
+#[test]
+fn trbdf2_dense_output_reaches_its_order() {
+    use ode::adaptive::TrBdf2;
+    let p = HarmonicOscillator::new(1.0);
+    let tol = Tolerances::new(1e-6, 1e-6, 2).unwrap();
+    let hs = [0.4, 0.2, 0.1, 0.05, 0.025];
+    let mut m = TrBdf2::new(2);
+    let order = AdaptiveStepper::<HarmonicOscillator>::dense_order(&m);
+    let mut errs = Vec::new();
+    for &h in &hs {
+        AdaptiveStepper::<HarmonicOscillator>::reset(&mut m);
+        let mut y1 = [0.0; 2];
+        m.attempt(&p, 0.0, h, &p.y0(), &mut y1, &tol).unwrap();
+        AdaptiveStepper::<HarmonicOscillator>::accept(&mut m);
+        let mut out = [0.0; 2];
+        AdaptiveStepper::<HarmonicOscillator>::dense(&m, 0.4, &mut out);
+        errs.push(max_abs_err(&p, 0.4 * h, &out));
+    }
+    let k = slope(&hs, &errs);
+    let want = (order + 1) as f64;
+    assert!(
+        (k - want).abs() < 0.2,
+        "trbdf2 dense slope {k}, want {want}"
+    );
+}
