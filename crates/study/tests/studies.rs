@@ -411,21 +411,9 @@ fn a_registered_tableau_appears_in_the_studies() {
         .expect("registered method in the convergence study");
     assert!((run.fitted_order.unwrap() - 3.0).abs() <= 0.1, "{run:?}");
 
-    let out = temp_dir("registered");
-    let mut cfg = Config::new(out.clone());
-    cfg.quick = true;
-    cfg.catalog = cat;
-    study::run(Study::Stability, &cfg).unwrap();
-    let json = read(out.join("stability.json"));
-    assert!(
-        json["methods"]
-            .as_array()
-            .unwrap()
-            .iter()
-            .any(|m| m["id"] == "kutta3_test")
-    );
-    assert!(out.join("stability/kutta3_test.png").is_file());
-    let _ = std::fs::remove_dir_all(&out);
+    // The written files (every contract JSON and the per-method pages) are
+    // checked for this method by `quick_all_writes_every_contract_file_with_every_method`,
+    // whose `study all` run carries it.
 }
 
 #[test]
