@@ -299,3 +299,35 @@ fn non_finite_dt_is_an_error_naming_dt() {
         other => panic!("{other:?}"),
     }
 }
+
+#[test]
+fn every_shipped_scene_runs_and_its_response_projects_particles_out() {
+    // The lecture's response puts a penetrating particle back on the
+    // surface ("position projected back"), so after each step's hooks no
+    // particle may be inside a collider beyond round-off, in any scene.
+    let mut with_contacts = Vec::new();
+    for name in ["bouncing_ball", "room", "magnets", "leaves", "paddle"] {
+        let mut s = Scene::load(scene_path(name)).unwrap();
+        s.spec.t_end = s.spec.t_end.min(0.5);
+        let out = run_scene(&s, None).unwrap_or_else(|e| panic!("{name}: {e}"));
+        let r = &out.report;
+        assert!(r.steps as f64 >= 0.99 * s.spec.t_end / s.spec.dt, "{name}");
+        for x in &r.samples {
+            assert!(x.total.is_finite(), "{name} at t = {}", x.t);
+            assert!(
+                x.residual_penetration < 1e-9,
+                "{name} at t = {}: residual penetration {}",
+                x.t,
+                x.residual_penetration
+            );
+        }
+        if r.samples.iter().any(|x| x.penetration > 0.0) {
+            with_contacts.push(name);
+        }
+    }
+    // Not vacuous: particles did reach colliders within the run.
+    assert!(
+        with_contacts.len() >= 2,
+        "contacts only in {with_contacts:?}"
+    );
+}
