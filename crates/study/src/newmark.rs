@@ -191,7 +191,9 @@ type OrderErrors = (Vec<f64>, Vec<Option<f64>>, Vec<Option<f64>>);
 fn order_errors(e: &MechEntry, max_steps: usize) -> Result<OrderErrors, StudyError> {
     let osc = DampedOscillator::new(2.0, 0.1, 1.0);
     let t1 = 10.0;
-    let (x0, v0) = (1.0, 0.0);
+    // Both x₀ and v₀ non-zero: from v₀ = 0 some schemes super-converge in x
+    // (Fox–Goodwin), which would overstate their order.
+    let (x0, v0) = (1.0, 0.7);
     let (xe, ve) = osc.exact(t1, x0, v0);
     let mut s = (e.build)(1)?;
     let (mut dts, mut ex, mut ev) = (Vec::new(), Vec::new(), Vec::new());
@@ -444,6 +446,11 @@ pub fn write(r: &NewmarkReport, cfg: &Config) -> Result<Section, StudyError> {
         b,
         "\n\"—\" in a critical-Ω column: no instability up to Ω = 10³ (unconditionally stable); \
          0: unstable at every Ω (the constant-acceleration equations on an undamped spring). \
+         Stepping cannot see an instability slower than its detection threshold: the \
+         constant-acceleration equations have det A = 1 + Ω²/2, so the norm grows by \
+         (1 + Ω²/2)^(N/4) between the second and the last quarter of N steps, which exceeds 2 \
+         only for Ω > √(8 ln 2 / N) ≈ 0.0372 at N = 4000: that, not a stability limit, is their \
+         stepped value. \
          Theory for the presets: central difference 2, linear acceleration √12 ≈ 3.4641, \
          Fox–Goodwin √6 ≈ 2.4495, symplectic Euler 2.\n\n\
          ![spectral radius](newmark/spectral_radius.png)\n\n\
