@@ -449,7 +449,7 @@ pub fn write(r: &NewmarkReport, cfg: &Config) -> Result<Section, StudyError> {
          Stepping cannot see an instability slower than its detection threshold: the \
          constant-acceleration equations have det A = 1 + Ω²/2, so the norm grows by \
          (1 + Ω²/2)^(N/4) between the second and the last quarter of N steps, which exceeds 2 \
-         only for Ω > √(8 ln 2 / N) ≈ 0.0372 at N = 4000: that, not a stability limit, is their \
+         only for Ω > √(8 ln 2 / N) ≈ {:.4} at N = {}: that, not a stability limit, is their \
          stepped value. \
          Theory for the presets: central difference 2, linear acceleration √12 ≈ 3.4641, \
          Fox–Goodwin √6 ≈ 2.4495, symplectic Euler 2.\n\n\
@@ -467,7 +467,9 @@ pub fn write(r: &NewmarkReport, cfg: &Config) -> Result<Section, StudyError> {
          ![orders](newmark/orders.png)\n\n\
          **Take away:** x and v converge at the claimed order; the lecture's half-step scheme is \
          first order once the force depends on v (here the damping term), as its catalog entry \
-         states."
+         states.",
+        (8.0 * std::f64::consts::LN_2 / Options::new(cfg.quick).steps as f64).sqrt(),
+        Options::new(cfg.quick).steps
     );
     Ok(Section {
         title: "Newmark and other second-order schemes".into(),
