@@ -19,6 +19,9 @@ pub struct NewtonConfig {
     /// Recompute J for the next step when the observed θ exceeds this
     /// (default 0.3).
     pub refresh_rate: f64,
+    /// How often one stage may re-evaluate J at its best iterate and resume
+    /// after diverging or stalling, before the attempt fails (default 2).
+    pub max_refreshes: usize,
 }
 
 impl Default for NewtonConfig {
@@ -27,6 +30,7 @@ impl Default for NewtonConfig {
             max_iters: 8,
             kappa: 0.03,
             refresh_rate: 0.3,
+            max_refreshes: 6,
         }
     }
 }

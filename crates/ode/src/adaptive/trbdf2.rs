@@ -34,12 +34,20 @@ const W: f64 = SQRT2 / 4.0;
 /// e = Δt Σ (bᵢ − b̂ᵢ) fᵢ, filtered as W⁻¹e (Shampine's device, which keeps
 /// the estimate bounded on stiff components instead of collapsing Δt).
 ///
-/// Jacobian policy: J is evaluated at the first step and then kept across
-/// steps; it is re-evaluated when Newton fails with an old J (the step is
-/// retried once with the fresh J before Δt is cut) and, for the next step,
-/// when the observed contraction rate exceeds
-/// [`NewtonConfig::refresh_rate`]. W is refactored only when dΔt changes or
-/// J is new. Dense output: cubic Hermite on (yₙ, fₙ, yₙ₊₁, fₙ₊₁).
+/// Jacobian policy: J is evaluated at (tₙ, yₙ) at the first step and then
+/// kept across steps; for the next step it is re-evaluated when the
+/// observed contraction rate exceeds [`NewtonConfig::refresh_rate`]. When a
+/// stage's Newton iteration diverges or stalls, J is re-evaluated where
+/// that stage is being solved — at (t_stage, z) for the iterate z with the
+/// smallest Newton update seen so far (the predictor if none was better) —
+/// W is refactored and the stage is resumed from z, up to
+/// [`NewtonConfig::max_refreshes`] times per stage. Only then is the attempt
+/// failed (adaptive: Δt is cut; fixed step:
+/// [`OdeError::NewtonNotConverged`]). Re-evaluating at yₙ instead would not
+/// help when J(tₙ, yₙ) misses the stiffness the stage meets (Robertson at
+/// y₀ = (1, 0, 0), where the −6·10⁷y₂ entries vanish). W is refactored only
+/// when dΔt changes or J is new. Dense output: cubic Hermite on
+/// (yₙ, fₙ, yₙ₊₁, fₙ₊₁).
 ///
 /// ```
 /// use ode::adaptive::{AdaptiveStepper, TrBdf2, Tolerances};
@@ -77,6 +85,15 @@ pub struct TrBdf2 {
     psi: Vec<f64>,
     delta: Vec<f64>,
     fz: Vec<f64>,
+    /// Iterate with the smallest Newton update so far in the stage.
+    zbest: Vec<f64>,
+    /// The stage's second starting guess, tried when re-linearizing at the
+    /// best iterate stops helping.
+    zalt: Vec<f64>,
+    /// Point of a Jacobian evaluation, f there, and its FD perturbation.
+    jy: Vec<f64>,
+    fj: Vec<f64>,
+    jz: Vec<f64>,
     t0: f64,
     y0: Vec<f64>,
     y1: Vec<f64>,
@@ -127,6 +144,11 @@ impl TrBdf2 {
             psi: v(),
             delta: v(),
             fz: v(),
+            zbest: v(),
+            zalt: v(),
+            jy: v(),
+            fj: v(),
+            jz: v(),
             t0: f64::NAN,
             y0: v(),
             y1: v(),
@@ -146,22 +168,38 @@ impl TrBdf2 {
         &self.tableau
     }
 
-    fn evaluate_jacobian<S: OdeSystem + ?Sized>(&mut self, sys: &S, stats: &mut StepStats) {
+    /// J at (t, `self.jy`), or at the step start (tₙ, yₙ) when `at_start`
+    /// (whose f₀ the forward differences can reuse).
+    fn evaluate_jacobian<S: OdeSystem + ?Sized>(
+        &mut self,
+        sys: &S,
+        t: f64,
+        at_start: bool,
+        stats: &mut StepStats,
+    ) {
         let n = self.n;
         stats.jac_evals += 1;
-        if !sys.jacobian(self.t0, &self.y0, &mut self.jac) {
-            // Forward differences around f₀, which the step has anyway.
-            self.z.copy_from_slice(&self.y0);
+        if at_start {
+            self.jy.copy_from_slice(&self.y0);
+        }
+        if !sys.jacobian(t, &self.jy, &mut self.jac) {
+            if at_start {
+                self.fj.copy_from_slice(&self.f0);
+            } else {
+                sys.rhs(t, &self.jy, &mut self.fj);
+                stats.rhs_evals += 1;
+            }
+            self.jz.copy_from_slice(&self.jy);
             for j in 0..n {
-                let yj = self.y0[j];
+                let yj = self.jy[j];
                 let dy = f64::EPSILON.sqrt() * yj.abs().max(1e-5);
-                self.z[j] = yj + dy;
-                sys.rhs(self.t0, &self.z, &mut self.fz);
+                self.jz[j] = yj + dy;
+                sys.rhs(t, &self.jz, &mut self.fz);
                 stats.rhs_evals += 1;
                 for i in 0..n {
-                    self.jac[i + j * n] = (self.fz[i] - self.f0[i]) / dy;
+                    self.jac[i + j * n] = (self.fz[i] - self.fj[i]) / dy;
                 }
-                self.z[j] = yj;
+                self.jz[j] = yj;
             }
         }
         self.jac_valid = true;
@@ -190,6 +228,10 @@ impl TrBdf2 {
     }
 
     /// Simplified Newton for z − dh f(tz, z) = ψ from the guess in `self.z`.
+    /// On divergence or stalling, J is re-evaluated at the iterate with the
+    /// smallest update so far, W refactored and the iteration resumed from
+    /// there, at most [`NewtonConfig::max_refreshes`] times. `rate` gets the
+    /// largest contraction rate of the run that converged.
     fn newton<S: OdeSystem + ?Sized>(
         &mut self,
         sys: &S,
@@ -199,9 +241,82 @@ impl TrBdf2 {
         stats: &mut StepStats,
         rate: &mut f64,
     ) -> Result<(), NewtonFailure> {
+        self.zbest.copy_from_slice(&self.z);
+        let mut eta = self.eta.max(f64::EPSILON).powf(0.8);
+        let mut iters = 0;
+        let mut refreshes = 0;
+        let mut j_at_start = false;
+        let mut alt_used = false;
+        loop {
+            let mut theta_max: f64 = 0.0;
+            let mut moved = false;
+            let r = self.iterate(
+                sys,
+                tz,
+                dh,
+                tol,
+                stats,
+                &mut eta,
+                &mut theta_max,
+                &mut iters,
+                &mut moved,
+            );
+            match r {
+                Ok(()) => {
+                    self.eta = eta;
+                    *rate = rate.max(theta_max);
+                    return Ok(());
+                }
+                Err(residual) => {
+                    let failure = NewtonFailure { iters, residual };
+                    if refreshes >= self.newton.max_refreshes {
+                        return Err(failure);
+                    }
+                    if j_at_start && !moved {
+                        // Newton with J at its own start went nowhere (e.g.
+                        // towards the wrong root of a quadratic rate law):
+                        // start once from the other guess instead.
+                        if alt_used {
+                            return Err(failure);
+                        }
+                        alt_used = true;
+                        self.zbest.copy_from_slice(&self.zalt);
+                    }
+                    refreshes += 1;
+                    self.jy.copy_from_slice(&self.zbest);
+                    self.evaluate_jacobian(sys, tz, false, stats);
+                    if !self.factor(dh, stats) {
+                        return Err(failure);
+                    }
+                    self.z.copy_from_slice(&self.zbest);
+                    j_at_start = true;
+                    // The rate seen with the old W says nothing about the new
+                    // one: demand a second iterate before trusting η.
+                    eta = 1.0;
+                }
+            }
+        }
+    }
+
+    /// One run of at most `max_iters` simplified Newton iterations with the
+    /// current LU; keeps `self.zbest` = the iterate whose update was
+    /// smallest. `Err` carries the last update's weighted norm.
+    #[allow(clippy::too_many_arguments)]
+    fn iterate<S: OdeSystem + ?Sized>(
+        &mut self,
+        sys: &S,
+        tz: f64,
+        dh: f64,
+        tol: &Tolerances,
+        stats: &mut StepStats,
+        eta: &mut f64,
+        theta_max: &mut f64,
+        iters: &mut usize,
+        moved: &mut bool,
+    ) -> Result<(), f64> {
         let n = self.n;
         let mut prev = f64::NAN;
-        let mut eta = self.eta.max(f64::EPSILON).powf(0.8);
+        let mut best = f64::INFINITY;
         for it in 1..=self.newton.max_iters {
             sys.rhs(tz, &self.z, &mut self.fz);
             stats.rhs_evals += 1;
@@ -209,51 +324,59 @@ impl TrBdf2 {
                 self.delta[i] = self.psi[i] + dh * self.fz[i] - self.z[i];
             }
             if self.lu.solve_vec(&mut self.delta).is_err() {
-                return Err(NewtonFailure {
-                    iters: it,
-                    residual: f64::NAN,
-                });
+                return Err(f64::NAN);
             }
             stats.linear_solves += 1;
             stats.newton_iters += 1;
+            *iters += 1;
             let mut acc = 0.0;
             for i in 0..n {
-                self.z[i] += self.delta[i];
-                let r = self.delta[i] / tol.scale(i, self.y0[i], self.z[i]);
+                let r = self.delta[i] / tol.scale(i, self.y0[i], self.z[i] + self.delta[i]);
                 acc += r * r;
             }
             let nrm = (acc / n.max(1) as f64).sqrt();
             if !nrm.is_finite() {
-                return Err(NewtonFailure {
-                    iters: it,
-                    residual: nrm,
-                });
+                return Err(nrm);
+            }
+            if nrm < best {
+                // ‖Δ‖ estimates the distance of the iterate it starts from
+                // to the solution: that iterate is the best linearization
+                // point seen so far.
+                best = nrm;
+                self.zbest.copy_from_slice(&self.z);
+                *moved = it > 1;
+            }
+            for i in 0..n {
+                self.z[i] += self.delta[i];
             }
             if it > 1 {
                 let theta = nrm / prev;
-                *rate = rate.max(theta);
+                *theta_max = theta_max.max(theta);
                 if theta >= 1.0 {
-                    return Err(NewtonFailure {
-                        iters: it,
-                        residual: nrm,
-                    });
+                    return Err(nrm);
                 }
-                eta = theta / (1.0 - theta);
+                *eta = theta / (1.0 - theta);
             }
-            if nrm == 0.0 || eta * nrm <= self.newton.kappa {
-                self.eta = eta;
+            if nrm == 0.0 || *eta * nrm <= self.newton.kappa {
                 return Ok(());
+            }
+            // Hairer & Wanner's rule: at rate θ the remaining iterations
+            // reduce the update at best to θ^left·‖Δ‖; if even that misses
+            // κ, linearize anew now instead of spending them.
+            let left = (self.newton.max_iters - it) as i32;
+            if it > 1 && *eta * nrm * (nrm / prev).powi(left) > self.newton.kappa {
+                return Err(nrm);
             }
             prev = nrm;
         }
-        Err(NewtonFailure {
-            iters: self.newton.max_iters,
-            residual: prev,
-        })
+        // Still contracting but not done: the last iterate is the best.
+        self.zbest.copy_from_slice(&self.z);
+        *moved = true;
+        Err(prev)
     }
 
-    /// Both stages of a step of size dt from (t0, y0); `Err` if Newton fails
-    /// even with a fresh Jacobian.
+    /// Both stages of a step of size dt from (t0, y0); `Err` if a stage's
+    /// Newton iteration fails even after re-linearizing where it is solved.
     fn stages<S: OdeSystem + ?Sized>(
         &mut self,
         sys: &S,
@@ -264,56 +387,41 @@ impl TrBdf2 {
         let n = self.n;
         let t = self.t0;
         let dh = D * dt;
-        let mut last = NewtonFailure {
+        let singular = NewtonFailure {
             iters: 0,
             residual: f64::NAN,
         };
-        for _try in 0..2 {
-            if self.jac_stale || !self.jac_valid {
-                self.evaluate_jacobian(sys, stats);
-            }
-            if dh != self.lu_dh && !self.factor(dh, stats) {
-                if self.jac_fresh {
-                    return Err(last);
-                }
-                self.jac_stale = true;
-                continue;
-            }
-            let mut rate: f64 = 0.0;
-            for i in 0..n {
-                self.psi[i] = self.y0[i] + dh * self.f0[i];
-                self.z[i] = self.y0[i] + GAMMA * dt * self.f0[i];
-            }
-            let r = self.newton(sys, t + GAMMA * dt, dh, tol, stats, &mut rate);
-            if let Err(e) = r {
-                last = e;
-                if self.jac_fresh {
-                    return Err(last);
-                }
-                self.jac_stale = true;
-                continue;
-            }
-            for i in 0..n {
-                self.f2[i] = (self.z[i] - self.psi[i]) / dh;
-                self.psi[i] = self.y0[i] + W * dt * (self.f0[i] + self.f2[i]);
-                self.z[i] = self.psi[i] + dh * self.f2[i];
-            }
-            let r = self.newton(sys, t + dt, dh, tol, stats, &mut rate);
-            if let Err(e) = r {
-                last = e;
-                if self.jac_fresh {
-                    return Err(last);
-                }
-                self.jac_stale = true;
-                continue;
-            }
-            for i in 0..n {
-                self.f3[i] = (self.z[i] - self.psi[i]) / dh;
-            }
-            self.y1.copy_from_slice(&self.z);
-            return Ok(rate);
+        if self.jac_stale || !self.jac_valid {
+            self.evaluate_jacobian(sys, t, true, stats);
         }
-        Err(last)
+        if dh != self.lu_dh && !self.factor(dh, stats) {
+            if self.jac_fresh {
+                return Err(singular);
+            }
+            self.evaluate_jacobian(sys, t, true, stats);
+            if !self.factor(dh, stats) {
+                return Err(singular);
+            }
+        }
+        let mut rate: f64 = 0.0;
+        for i in 0..n {
+            self.psi[i] = self.y0[i] + dh * self.f0[i];
+            self.z[i] = self.y0[i] + GAMMA * dt * self.f0[i];
+        }
+        self.zalt.copy_from_slice(&self.y0);
+        self.newton(sys, t + GAMMA * dt, dh, tol, stats, &mut rate)?;
+        for i in 0..n {
+            self.f2[i] = (self.z[i] - self.psi[i]) / dh;
+            self.zalt[i] = self.z[i];
+            self.psi[i] = self.y0[i] + W * dt * (self.f0[i] + self.f2[i]);
+            self.z[i] = self.psi[i] + dh * self.f2[i];
+        }
+        self.newton(sys, t + dt, dh, tol, stats, &mut rate)?;
+        for i in 0..n {
+            self.f3[i] = (self.z[i] - self.psi[i]) / dh;
+        }
+        self.y1.copy_from_slice(&self.z);
+        Ok(rate)
     }
 }
 
