@@ -19,8 +19,11 @@ pub struct NewtonConfig {
     /// Recompute J for the next step when the observed θ exceeds this
     /// (default 0.3).
     pub refresh_rate: f64,
-    /// How often one stage may re-evaluate J at its best iterate and resume
-    /// after diverging or stalling, before the attempt fails (default 2).
+    /// How often one stage may re-evaluate J where it is being solved (its
+    /// best iterate, or once its other starting guess) and resume after
+    /// diverging or stalling, before the attempt fails (default 6: from a
+    /// poor predictor each refresh is about one full Newton step, and
+    /// Robertson's first step at Δt = 1e-2 needs four).
     pub max_refreshes: usize,
 }
 

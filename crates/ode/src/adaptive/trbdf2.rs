@@ -40,8 +40,11 @@ const W: f64 = SQRT2 / 4.0;
 /// stage's Newton iteration diverges or stalls, J is re-evaluated where
 /// that stage is being solved — at (t_stage, z) for the iterate z with the
 /// smallest Newton update seen so far (the predictor if none was better) —
-/// W is refactored and the stage is resumed from z, up to
-/// [`NewtonConfig::max_refreshes`] times per stage. Only then is the attempt
+/// W is refactored and the stage is resumed from z. If Newton started from
+/// z with J(z) makes no progress (a wrong-side start on a quadratic rate
+/// law), the stage restarts once from its other guess (yₙ for the
+/// trapezoidal stage, z_γ for the BDF2 stage). At most
+/// [`NewtonConfig::max_refreshes`] refreshes per stage; only then is the attempt
 /// failed (adaptive: Δt is cut; fixed step:
 /// [`OdeError::NewtonNotConverged`]). Re-evaluating at yₙ instead would not
 /// help when J(tₙ, yₙ) misses the stiffness the stage meets (Robertson at
