@@ -13,6 +13,11 @@
 //! Newton iterate, else its predictor) and retries; a genuine failure is
 //! still reported with its iteration count and residual.
 //!
+//! The same runs showed W refactored in most fixed steps (2 336 of 3 600 at
+//! Δt = 1e-2 over [4, 40]): the driver's Δt = tₖ₊₁ − tₖ differs in its last
+//! bits from step to step and W was refactored on any change of dΔt. The
+//! factorization count is now bounded by the Jacobian count.
+//!
 //! The values at t = 0.4, 4 and 40 are the published output of SUNDIALS'
 //! `cvRoberts_dns` example (rtol 1e-4, so about four significant digits),
 //! with the same relative tolerance, 2e-3, that `implicit_stiff.rs` uses for
@@ -38,6 +43,13 @@ fn check_robertson(dt: f64) {
         let tot = integrate_fixed(s.as_mut(), &sys, t0, t, dt, &mut y, |_, _| {})
             .unwrap_or_else(|e| panic!("trbdf2 dt = {dt}: {e}"));
         println!("dt = {dt}, to t = {t}: {tot:?}");
+        // At a constant Δt, W = I − dΔtJ changes only with J: the grid's
+        // rounding of tₖ₊₁ − tₖ must not force a factorization per step.
+        assert!(
+            tot.stats.factorizations <= tot.stats.jac_evals + 1,
+            "dt = {dt}: {:?}",
+            tot.stats
+        );
         t0 = t;
         for k in 0..3 {
             let rel = (y[k] - reference[k]).abs() / reference[k];

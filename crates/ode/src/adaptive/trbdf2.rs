@@ -397,7 +397,12 @@ impl TrBdf2 {
         if self.jac_stale || !self.jac_valid {
             self.evaluate_jacobian(sys, t, true, stats);
         }
-        if dh != self.lu_dh && !self.factor(dh, stats) {
+        // A fixed-step driver's Δt = tₖ₊₁ − tₖ varies by ≈ ε·t/Δt relative
+        // (rounding of the grid points); W with dΔt off by that little is as
+        // good a Newton matrix, so only a real change of Δt refactors (a
+        // NaN lu_dh always does). 1e-10 covers t/Δt up to ~10⁶.
+        let same_dh = (dh - self.lu_dh).abs() <= 1e-10 * dh;
+        if !same_dh && !self.factor(dh, stats) {
             if self.jac_fresh {
                 return Err(singular);
             }
