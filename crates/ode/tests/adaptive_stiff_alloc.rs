@@ -52,9 +52,9 @@ fn fixed_steps_of_trbdf2_do_not_allocate() {
     let vdp = VanDerPol::new(1000.0);
     let rob = Robertson;
     // Robertson starts past its initial layer, from the published state at
-    // t = 0.4 (SUNDIALS cvRoberts_dns): from y₀ = (1, 0, 0) itself the
-    // fixed-step Newton, which only uses J(t₀, y₀), fails (see the audit
-    // report); that is a robustness question, not an allocation one.
+    // t = 0.4 (SUNDIALS cvRoberts_dns), so the count measures steady steps;
+    // the start from y₀ = (1, 0, 0) itself is covered by
+    // regress_trbdf2_stale_jacobian.rs.
     let systems: [(&dyn OdeSystem, Vec<f64>, f64, f64); 2] = [
         (&vdp, vdp.y0(), 0.0, 1e-3),
         (&rob, vec![9.8517e-01, 3.3864e-05, 1.4794e-02], 0.4, 1e-2),
