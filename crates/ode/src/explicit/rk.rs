@@ -132,12 +132,118 @@ impl Method for ExplicitRk {
     }
 }
 
+impl ExplicitRk {
+    /// A whole step with the stage count and dimension known at compile
+    /// time (the stored tableaus, 1–4 stages, at n ≤ 6): loops unroll and
+    /// the stages live on the stack, written back to `self.k` at the end
+    /// for [`ExplicitRk::stage_derivative`]. Returns `None` if (s, n) has no
+    /// instantiation (the generic path runs), else whether y ended finite.
+    /// Terms are added in the same order as the generic path, so the result
+    /// is bitwise the same.
+    #[inline]
+    fn fixed_step<S: OdeSystem + ?Sized>(
+        &mut self,
+        sys: &S,
+        t: f64,
+        dt: f64,
+        y: &mut [f64],
+    ) -> Option<bool> {
+        macro_rules! dispatch {
+            ($($st:literal),*) => {
+                match (self.tableau.stages(), self.n) {
+                    $(
+                        ($st, 1) => self.kernel::<S, $st, 1>(sys, t, dt, y),
+                        ($st, 2) => self.kernel::<S, $st, 2>(sys, t, dt, y),
+                        ($st, 3) => self.kernel::<S, $st, 3>(sys, t, dt, y),
+                        ($st, 4) => self.kernel::<S, $st, 4>(sys, t, dt, y),
+                        ($st, 5) => self.kernel::<S, $st, 5>(sys, t, dt, y),
+                        ($st, 6) => self.kernel::<S, $st, 6>(sys, t, dt, y),
+                    )*
+                    _ => return None,
+                }
+            };
+        }
+        Some(dispatch!(1, 2, 3, 4))
+    }
+
+    #[inline(never)]
+    fn kernel<S: OdeSystem + ?Sized, const ST: usize, const N: usize>(
+        &mut self,
+        sys: &S,
+        t: f64,
+        dt: f64,
+        y: &mut [f64],
+    ) -> bool {
+        let (a, b, c) = (self.tableau.a_flat(), self.tableau.b(), self.tableau.c());
+        let (a, b, c) = (&a[..ST * ST], &b[..ST], &c[..ST]);
+        let mut y0 = [0.0; N];
+        y0.copy_from_slice(&y[..N]);
+        let mut k = [[0.0; N]; ST];
+        // The loops over j unroll: zero coefficients are skipped by a test
+        // on a known slot, as the generic path skips them by its term lists
+        // (ascending j there too, so the sums are bitwise equal).
+        for i in 0..ST {
+            let mut acc = y0;
+            for j in 0..i {
+                let aij = a[i * ST + j];
+                if aij != 0.0 {
+                    let hw = dt * aij;
+                    for m in 0..N {
+                        acc[m] += hw * k[j][m];
+                    }
+                }
+            }
+            sys.rhs(t + c[i] * dt, &acc, &mut k[i]);
+        }
+        let mut y1 = y0;
+        for (ki, &bi) in k.iter().zip(b) {
+            if bi != 0.0 {
+                let hw = dt * bi;
+                for m in 0..N {
+                    y1[m] += hw * ki[m];
+                }
+            }
+        }
+        y[..N].copy_from_slice(&y1);
+        for (i, ki) in k.iter().enumerate() {
+            self.k[i * N..(i + 1) * N].copy_from_slice(ki);
+        }
+        y1.iter().all(|v| v.is_finite())
+    }
+}
+
 impl<S: OdeSystem + ?Sized> Stepper<S> for ExplicitRk {
+    #[inline]
     fn step(&mut self, sys: &S, t: f64, dt: f64, y: &mut [f64]) -> Result<StepStats, OdeError> {
         check_dt(dt)?;
         let n = self.n;
         check_dim("y", n, y.len())?;
         check_dim("system", n, sys.dim())?;
+        let s = self.tableau.stages();
+        let finite = match self.fixed_step(sys, t, dt, y) {
+            Some(finite) => finite,
+            None => self.generic_step(sys, t, dt, y),
+        };
+        if !finite {
+            check_finite(t + dt, y)?;
+        }
+        Ok(StepStats {
+            rhs_evals: s as u64,
+            ..StepStats::default()
+        })
+    }
+}
+
+impl ExplicitRk {
+    /// Any tableau and dimension: stage vectors in `self.k`, fused kernels.
+    fn generic_step<S: OdeSystem + ?Sized>(
+        &mut self,
+        sys: &S,
+        t: f64,
+        dt: f64,
+        y: &mut [f64],
+    ) -> bool {
+        let n = self.n;
         let s = self.tableau.stages();
         let c = self.tableau.c();
         for (i, &ci) in c.iter().enumerate().take(s) {
@@ -151,12 +257,57 @@ impl<S: OdeSystem + ?Sized> Stepper<S> for ExplicitRk {
             combine(&mut self.stage, Some(y), row, done, dt);
             sys.rhs(t + ci * dt, &self.stage, ki);
         }
-        if !accumulate_checked(y, &self.weights, &self.k, dt) {
-            check_finite(t + dt, y)?;
+        accumulate_checked(y, &self.weights, &self.k, dt)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// y' = (−y₁ + sin t, y₀ y₁ − y₂, …): nonlinear and t-dependent, so
+    /// every stage node and coupling is exercised.
+    struct Mixed(usize);
+    impl OdeSystem for Mixed {
+        fn dim(&self) -> usize {
+            self.0
         }
-        Ok(StepStats {
-            rhs_evals: s as u64,
-            ..StepStats::default()
-        })
+        fn rhs(&self, t: f64, y: &[f64], d: &mut [f64]) {
+            let n = self.0;
+            for i in 0..n {
+                d[i] = y[(i + 1) % n] * y[i] - y[(i + 2) % n] + t.sin();
+            }
+        }
+    }
+
+    #[test]
+    fn fixed_size_kernel_is_bitwise_the_generic_path() {
+        let builders: [fn(usize) -> ExplicitRk; 4] = [
+            ExplicitRk::forward_euler,
+            ExplicitRk::ssp_rk2_tableau,
+            ExplicitRk::ssp_rk3_tableau,
+            ExplicitRk::rk4,
+        ];
+        for build in builders {
+            for n in 1..=6 {
+                let sys = Mixed(n);
+                let (mut fast, mut slow) = (build(n), build(n));
+                let mut y_fast: Vec<f64> = (0..n).map(|i| 0.3 + 0.1 * i as f64).collect();
+                let mut y_slow = y_fast.clone();
+                for s in 0..5 {
+                    let t = 0.7 + 0.05 * s as f64;
+                    assert_eq!(fast.fixed_step(&sys, t, 0.05, &mut y_fast), Some(true));
+                    assert!(slow.generic_step(&sys, t, 0.05, &mut y_slow));
+                    assert_eq!(y_fast, y_slow, "{} n = {n}", fast.id());
+                    assert_eq!(fast.k, slow.k, "{} n = {n}", fast.id());
+                }
+                // Overflow to ∞ is reported by both paths.
+                let mut y_big = vec![1e200; n];
+                assert_eq!(fast.fixed_step(&sys, 0.0, 1.0, &mut y_big), Some(false));
+            }
+        }
+        // No instantiation beyond n = 6: the generic path runs.
+        let mut big = ExplicitRk::rk4(7);
+        assert_eq!(big.fixed_step(&Mixed(7), 0.0, 0.1, &mut [0.1; 7]), None);
     }
 }
