@@ -39,6 +39,8 @@ pub struct ExplicitRk {
     /// the zeros instead of streaming extra arrays through memory.
     rows: Vec<Vec<(usize, f64)>>,
     weights: Vec<(usize, f64)>,
+    /// Set when the tableau is one the fixed-size kernels know.
+    known: Option<Known>,
 }
 
 impl ExplicitRk {
@@ -73,6 +75,7 @@ impl ExplicitRk {
             stage: vec![0.0; n],
             rows,
             weights,
+            known: Known::of(&tableau),
             tableau,
         })
     }
@@ -132,14 +135,88 @@ impl Method for ExplicitRk {
     }
 }
 
+/// The stored tableaus whose coefficients the fixed-size kernels have as
+/// literals, so the unrolled loops fold their zeros and constants away.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Known {
+    ForwardEuler,
+    SspRk2,
+    SspRk3,
+    Rk4,
+}
+
+/// Coefficients of a [`Known`] tableau at compile time.
+trait Coefficients<const ST: usize> {
+    const A: [[f64; ST]; ST];
+    const B: [f64; ST];
+    const C: [f64; ST];
+}
+
+struct ForwardEulerC;
+impl Coefficients<1> for ForwardEulerC {
+    const A: [[f64; 1]; 1] = [[0.0]];
+    const B: [f64; 1] = [1.0];
+    const C: [f64; 1] = [0.0];
+}
+
+struct SspRk2C;
+impl Coefficients<2> for SspRk2C {
+    const A: [[f64; 2]; 2] = [[0.0, 0.0], [1.0, 0.0]];
+    const B: [f64; 2] = [0.5, 0.5];
+    const C: [f64; 2] = [0.0, 1.0];
+}
+
+struct SspRk3C;
+impl Coefficients<3> for SspRk3C {
+    const A: [[f64; 3]; 3] = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.25, 0.25, 0.0]];
+    const B: [f64; 3] = [1.0 / 6.0, 1.0 / 6.0, 2.0 / 3.0];
+    const C: [f64; 3] = [0.0, 1.0, 0.5];
+}
+
+struct Rk4C;
+impl Coefficients<4> for Rk4C {
+    const A: [[f64; 4]; 4] = [
+        [0.0, 0.0, 0.0, 0.0],
+        [0.5, 0.0, 0.0, 0.0],
+        [0.0, 0.5, 0.0, 0.0],
+        [0.0, 0.0, 1.0, 0.0],
+    ];
+    const B: [f64; 4] = [1.0 / 6.0, 1.0 / 3.0, 1.0 / 3.0, 1.0 / 6.0];
+    const C: [f64; 4] = [0.0, 0.5, 0.5, 1.0];
+}
+
+/// `true` if the tableau's coefficients are bitwise those of `K`.
+fn matches<K: Coefficients<ST>, const ST: usize>(t: &Tableau) -> bool {
+    t.stages() == ST
+        && t.b() == K::B
+        && t.c() == K::C
+        && (0..ST).all(|i| (0..ST).all(|j| t.a(i, j).to_bits() == K::A[i][j].to_bits()))
+}
+
+impl Known {
+    fn of(t: &Tableau) -> Option<Known> {
+        if matches::<ForwardEulerC, 1>(t) {
+            Some(Known::ForwardEuler)
+        } else if matches::<SspRk2C, 2>(t) {
+            Some(Known::SspRk2)
+        } else if matches::<SspRk3C, 3>(t) {
+            Some(Known::SspRk3)
+        } else if matches::<Rk4C, 4>(t) {
+            Some(Known::Rk4)
+        } else {
+            None
+        }
+    }
+}
+
 impl ExplicitRk {
-    /// A whole step with the stage count and dimension known at compile
-    /// time (the stored tableaus, 1–4 stages, at n ≤ 6): loops unroll and
-    /// the stages live on the stack, written back to `self.k` at the end
-    /// for [`ExplicitRk::stage_derivative`]. Returns `None` if (s, n) has no
-    /// instantiation (the generic path runs), else whether y ended finite.
-    /// Terms are added in the same order as the generic path, so the result
-    /// is bitwise the same.
+    /// A whole step of a [`Known`] tableau at n ≤ 6 with the stage count,
+    /// dimension and coefficients known at compile time: loops unroll,
+    /// zero coefficients vanish and the stages live on the stack, written
+    /// back to `self.k` for [`ExplicitRk::stage_derivative`]. Returns
+    /// `None` if there is no instantiation (the generic path runs), else
+    /// whether y ended finite. Terms are added in the generic path's order
+    /// with the same coefficients, so the result is bitwise the same.
     #[inline]
     fn fixed_step<S: OdeSystem + ?Sized>(
         &mut self,
@@ -149,54 +226,57 @@ impl ExplicitRk {
         y: &mut [f64],
     ) -> Option<bool> {
         macro_rules! dispatch {
-            ($($st:literal),*) => {
-                match (self.tableau.stages(), self.n) {
+            ($($known:ident => $c:ty, $st:literal;)*) => {
+                match (self.known?, self.n) {
                     $(
-                        ($st, 1) => self.kernel::<S, $st, 1>(sys, t, dt, y),
-                        ($st, 2) => self.kernel::<S, $st, 2>(sys, t, dt, y),
-                        ($st, 3) => self.kernel::<S, $st, 3>(sys, t, dt, y),
-                        ($st, 4) => self.kernel::<S, $st, 4>(sys, t, dt, y),
-                        ($st, 5) => self.kernel::<S, $st, 5>(sys, t, dt, y),
-                        ($st, 6) => self.kernel::<S, $st, 6>(sys, t, dt, y),
+                        (Known::$known, 1) => self.kernel::<S, $c, $st, 1>(sys, t, dt, y),
+                        (Known::$known, 2) => self.kernel::<S, $c, $st, 2>(sys, t, dt, y),
+                        (Known::$known, 3) => self.kernel::<S, $c, $st, 3>(sys, t, dt, y),
+                        (Known::$known, 4) => self.kernel::<S, $c, $st, 4>(sys, t, dt, y),
+                        (Known::$known, 5) => self.kernel::<S, $c, $st, 5>(sys, t, dt, y),
+                        (Known::$known, 6) => self.kernel::<S, $c, $st, 6>(sys, t, dt, y),
                     )*
                     _ => return None,
                 }
             };
         }
-        Some(dispatch!(1, 2, 3, 4))
+        Some(dispatch! {
+            ForwardEuler => ForwardEulerC, 1;
+            SspRk2 => SspRk2C, 2;
+            SspRk3 => SspRk3C, 3;
+            Rk4 => Rk4C, 4;
+        })
     }
 
     #[inline(never)]
-    fn kernel<S: OdeSystem + ?Sized, const ST: usize, const N: usize>(
+    fn kernel<S, K, const ST: usize, const N: usize>(
         &mut self,
         sys: &S,
         t: f64,
         dt: f64,
         y: &mut [f64],
-    ) -> bool {
-        let (a, b, c) = (self.tableau.a_flat(), self.tableau.b(), self.tableau.c());
-        let (a, b, c) = (&a[..ST * ST], &b[..ST], &c[..ST]);
-        let mut y0 = [0.0; N];
-        y0.copy_from_slice(&y[..N]);
+    ) -> bool
+    where
+        S: OdeSystem + ?Sized,
+        K: Coefficients<ST>,
+    {
+        let y: &mut [f64; N] = (&mut y[..N]).try_into().expect("length checked by step");
+        let y0 = *y;
         let mut k = [[0.0; N]; ST];
-        // The loops over j unroll: zero coefficients are skipped by a test
-        // on a known slot, as the generic path skips them by its term lists
-        // (ascending j there too, so the sums are bitwise equal).
         for i in 0..ST {
             let mut acc = y0;
-            for j in 0..i {
-                let aij = a[i * ST + j];
+            for (kj, &aij) in k[..i].iter().zip(&K::A[i]) {
                 if aij != 0.0 {
                     let hw = dt * aij;
                     for m in 0..N {
-                        acc[m] += hw * k[j][m];
+                        acc[m] += hw * kj[m];
                     }
                 }
             }
-            sys.rhs(t + c[i] * dt, &acc, &mut k[i]);
+            sys.rhs(t + K::C[i] * dt, &acc, &mut k[i]);
         }
         let mut y1 = y0;
-        for (ki, &bi) in k.iter().zip(b) {
+        for (ki, bi) in k.iter().zip(K::B) {
             if bi != 0.0 {
                 let hw = dt * bi;
                 for m in 0..N {
@@ -204,10 +284,9 @@ impl ExplicitRk {
                 }
             }
         }
-        y[..N].copy_from_slice(&y1);
-        for (i, ki) in k.iter().enumerate() {
-            self.k[i * N..(i + 1) * N].copy_from_slice(ki);
-        }
+        *y = y1;
+        let (stages, _) = self.k.as_chunks_mut::<N>();
+        stages[..ST].copy_from_slice(&k);
         y1.iter().all(|v| v.is_finite())
     }
 }
