@@ -262,7 +262,9 @@ impl ExplicitRk {
     {
         let y: &mut [f64; N] = (&mut y[..N]).try_into().expect("length checked by step");
         let y0 = *y;
-        let mut k = [[0.0; N]; ST];
+        // Stages go straight into the stepper's buffer: no copy at the end.
+        let (k, _) = self.k.as_chunks_mut::<N>();
+        let k: &mut [[f64; N]; ST] = (&mut k[..ST]).try_into().expect("s·n stage buffer");
         for i in 0..ST {
             let mut acc = y0;
             for (kj, &aij) in k[..i].iter().zip(&K::A[i]) {
@@ -285,8 +287,6 @@ impl ExplicitRk {
             }
         }
         *y = y1;
-        let (stages, _) = self.k.as_chunks_mut::<N>();
-        stages[..ST].copy_from_slice(&k);
         y1.iter().all(|v| v.is_finite())
     }
 }
