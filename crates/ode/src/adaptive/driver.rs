@@ -319,6 +319,9 @@ where
     validate_common(opts, n, sys.dim(), t0, t1, y0)?;
     let mut scanner = EventScanner::new(opts.events.len(), n, opts.event_samples, opts.event_tol)?;
     let need_interp = !opts.events.is_empty() || matches!(opts.output, Output::Times(_));
+    // Without interpolation the output is every step or only the end:
+    // decided once here, not by matching the mode on every step.
+    let every_step = matches!(opts.output, Output::Steps);
 
     let mut stats = SolveStats::default();
     let mut rec = Recorder::new(&opts.output, n);
@@ -361,7 +364,9 @@ where
         stats.accepted += 1;
         k += 1;
         if !need_interp {
-            rec.step(t_new, &y, &mut |_, _| {}, &mut buf);
+            if every_step {
+                rec.push(t_new, &y);
+            }
             t = t_new;
             continue;
         }
