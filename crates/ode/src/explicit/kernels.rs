@@ -168,7 +168,13 @@ pub(crate) fn all_finite(y: &[f64]) -> bool {
 /// Runs `f(offset, block)` over consecutive blocks of `y` and tests each
 /// block for finiteness while it is still in L1, so the check costs no
 /// extra pass over memory. Returns `true` if every entry ended finite.
+#[inline]
 pub(crate) fn update_checked(y: &mut [f64], mut f: impl FnMut(usize, &mut [f64])) -> bool {
+    // A short state is one block in L1 anyway: no blocking, no lane set-up.
+    if y.len() <= SMALL {
+        f(0, y);
+        return y.iter().all(|v| v.is_finite());
+    }
     let mut ok = true;
     for (b, blk) in y.chunks_mut(BLOCK).enumerate() {
         f(b * BLOCK, blk);
