@@ -327,10 +327,13 @@ where
     let mut rec = Recorder::new(&opts.output, n);
     let mut events = Vec::new();
     let mut y = y0.to_vec();
-    let mut y_old = vec![0.0; n];
-    let mut f_old = vec![0.0; n];
-    let mut f_new = vec![0.0; n];
-    let mut buf = vec![0.0; n];
+    // The interpolation buffers exist only when something interpolates:
+    // a plain solve allocates just its state and output.
+    let m = if need_interp { n } else { 0 };
+    let mut y_old = vec![0.0; m];
+    let mut f_old = vec![0.0; m];
+    let mut f_new = vec![0.0; m];
+    let mut buf = vec![0.0; m];
 
     stepper.reset();
     rec.start(t0, &y);
