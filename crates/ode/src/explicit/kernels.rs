@@ -147,6 +147,16 @@ pub(crate) fn combine(
     combine_at(out, base, terms, k, n, 0, h)
 }
 
+/// `true` if dt is finite and > 0, as [`crate::error::check_dt`] accepts.
+/// dt − dt is 0 exactly when dt is finite (NaN for ±∞ and NaN): two float
+/// compares per step instead of `is_finite`'s bit classification, which
+/// LLVM keeps even when written as dt < ∞.
+#[inline(always)]
+#[allow(clippy::eq_op)] // dt − dt is the finiteness test, not a mistake.
+pub(crate) fn dt_ok(dt: f64) -> bool {
+    dt > 0.0 && dt - dt == 0.0
+}
+
 /// `true` if every entry is finite. v·0 is 0 for finite v and NaN
 /// otherwise; summing in eight independent lanes lets the loop vectorise
 /// (a single running sum would be a serial chain of dependent adds).
@@ -236,6 +246,24 @@ mod tests {
             }
             acc2[n - 1] = f64::INFINITY;
             assert!(!accumulate_checked(&mut acc2, terms, &k, 0.1));
+        }
+    }
+
+    #[test]
+    fn dt_ok_is_check_dt() {
+        let cases = [
+            1.0,
+            1e-310,
+            f64::MAX,
+            0.0,
+            -0.0,
+            -1.0,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::NAN,
+        ];
+        for dt in cases {
+            assert_eq!(dt_ok(dt), crate::error::check_dt(dt).is_ok(), "dt = {dt}");
         }
     }
 

@@ -1,6 +1,6 @@
 use num_complex::Complex64;
 
-use super::kernels::{accumulate_checked, combine};
+use super::kernels::{accumulate_checked, combine, dt_ok};
 use crate::error::{check_dim, check_dt, check_finite};
 use crate::stepper::{Method, StabilityProperties, StepStats, Stepper};
 use crate::tableau::{Tableau, known};
@@ -294,7 +294,9 @@ impl ExplicitRk {
 impl<S: OdeSystem + ?Sized> Stepper<S> for ExplicitRk {
     #[inline]
     fn step(&mut self, sys: &S, t: f64, dt: f64, y: &mut [f64]) -> Result<StepStats, OdeError> {
-        check_dt(dt)?;
+        if !dt_ok(dt) {
+            check_dt(dt)?;
+        }
         let n = self.n;
         check_dim("y", n, y.len())?;
         check_dim("system", n, sys.dim())?;

@@ -1,6 +1,6 @@
 use num_complex::Complex64;
 
-use super::kernels::update_checked;
+use super::kernels::{dt_ok, update_checked};
 use crate::error::{check_dim, check_dt, check_finite};
 use crate::stepper::{Method, StabilityProperties, StepStats, Stepper};
 use crate::tableau::{Tableau, known};
@@ -77,7 +77,9 @@ impl Method for SspRk2 {
 
 impl<S: OdeSystem + ?Sized> Stepper<S> for SspRk2 {
     fn step(&mut self, sys: &S, t: f64, dt: f64, y: &mut [f64]) -> Result<StepStats, OdeError> {
-        check_dt(dt)?;
+        if !dt_ok(dt) {
+            check_dt(dt)?;
+        }
         check_dim("y", self.f.len(), y.len())?;
         check_dim("system", self.f.len(), sys.dim())?;
         euler(sys, t, dt, y, &mut self.f, &mut self.y1);
@@ -157,7 +159,9 @@ impl Method for SspRk3 {
 
 impl<S: OdeSystem + ?Sized> Stepper<S> for SspRk3 {
     fn step(&mut self, sys: &S, t: f64, dt: f64, y: &mut [f64]) -> Result<StepStats, OdeError> {
-        check_dt(dt)?;
+        if !dt_ok(dt) {
+            check_dt(dt)?;
+        }
         check_dim("y", self.f.len(), y.len())?;
         check_dim("system", self.f.len(), sys.dim())?;
         euler(sys, t, dt, y, &mut self.f, &mut self.y1);
