@@ -217,6 +217,12 @@ impl ExplicitRk {
     /// `None` if there is no instantiation (the generic path runs), else
     /// whether y ended finite. Terms are added in the generic path's order
     /// with the same coefficients, so the result is bitwise the same.
+    ///
+    /// Known cost: when the RHS is not inlined (e.g. `Heat1d` at n = 2),
+    /// the unrolled combination reads each fresh stage with one vector
+    /// load over the RHS's scalar stores, which the store buffer cannot
+    /// forward (≈ +12 ns per RK4 step measured). Volatile scalar reads fix
+    /// that but cost ≈ 25 % on inlined tiny RHS (Lorenz), so were not kept.
     #[inline]
     fn fixed_step<S: OdeSystem + ?Sized>(
         &mut self,
