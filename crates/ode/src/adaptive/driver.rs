@@ -319,15 +319,21 @@ where
     validate_common(opts, n, sys.dim(), t0, t1, y0)?;
     let mut scanner = EventScanner::new(opts.events.len(), n, opts.event_samples, opts.event_tol)?;
     let need_interp = !opts.events.is_empty() || matches!(opts.output, Output::Times(_));
+    // Without interpolation the output is every step or only the end:
+    // decided once here, not by matching the mode on every step.
+    let every_step = matches!(opts.output, Output::Steps);
 
     let mut stats = SolveStats::default();
     let mut rec = Recorder::new(&opts.output, n);
     let mut events = Vec::new();
     let mut y = y0.to_vec();
-    let mut y_old = vec![0.0; n];
-    let mut f_old = vec![0.0; n];
-    let mut f_new = vec![0.0; n];
-    let mut buf = vec![0.0; n];
+    // The interpolation buffers exist only when something interpolates:
+    // a plain solve allocates just its state and output.
+    let m = if need_interp { n } else { 0 };
+    let mut y_old = vec![0.0; m];
+    let mut f_old = vec![0.0; m];
+    let mut f_new = vec![0.0; m];
+    let mut buf = vec![0.0; m];
 
     stepper.reset();
     rec.start(t0, &y);
@@ -361,7 +367,9 @@ where
         stats.accepted += 1;
         k += 1;
         if !need_interp {
-            rec.step(t_new, &y, &mut |_, _| {}, &mut buf);
+            if every_step {
+                rec.push(t_new, &y);
+            }
             t = t_new;
             continue;
         }
