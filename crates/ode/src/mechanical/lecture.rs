@@ -34,7 +34,7 @@ use crate::stepper::StepStats;
 /// Verlet); with linear damping ζ = 0.1, 0.974 in x and 0.974 in v, i.e.
 /// first order, because step 1 evaluates the damping at (xₙ, vₙ₊½) where
 /// the trapezoidal rule would use (xₙ, vₙ), an O(Δt²) local velocity error.
-/// [`Method::order`] reports the general case, 1.
+/// [`Method::order`](crate::Method::order) reports the general case, 1.
 ///
 /// Stability on x'' = −ω²x − 2ζωx' (measured by
 /// [`crate::mechanical::analysis::critical_omega`]): Ω_c = 2 without damping,
