@@ -17,12 +17,15 @@
 //!
 //! Run briefly: `cargo bench --bench explicit -- --warm-up-time 1 --measurement-time 3`.
 //!
-//! Measured 2026-12-12 on a shared 2-core Xeon under load average ≈ 6
-//! (criterion medians, each case run on its own, stepper and hand loop
-//! alternating, four rounds; median over rounds of stepper/hand): at
-//! n = 10⁶ forward_euler 1.07, ssp_rk2 1.09, ssp_rk3 1.23, rk4 1.09, with
-//! single rounds spread 0.8–1.8 by the load; at n = 2 2.7, 2.3, 1.7, 1.7
-//! (a fixed per-step overhead of ≈ 13–29 ns over the unchecked loop).
+//! Measured 2026-12-12 09:34 UTC on the 2-core machine at load average ≈ 1.2
+//! (criterion medians, one run, `--warm-up-time 1 --measurement-time 3`),
+//! stepper/hand: at n = 10⁶ forward_euler 1.36/1.29 ms = 1.05, ssp_rk2
+//! 3.11/3.10 ms = 1.00, ssp_rk3 4.72/4.85 ms = 0.97, rk4 7.16/7.46 ms = 0.96;
+//! at n = 2 forward_euler 15.0/5.2 ns = 2.9, ssp_rk2 12.9/10.6 ns = 1.22,
+//! ssp_rk3 21.0/23.8 ns ≈ 0.9 (noisy), rk4 49.5/22.1 ns = 2.24. The rk4 n = 2
+//! gap is a store-to-load forwarding stall in the fixed-size kernel (see
+//! its doc comment); it was kept because removing it slowed the small
+//! adaptive-bench problems, where the RHS inlines.
 
 use std::hint::black_box;
 
