@@ -10,8 +10,9 @@
 //!
 //! with α = 1/k − 0.75 β. β = 0 is the classical I controller; β = 0.04 is
 //! Hairer's choice for DOPRI5; β = 0.4/k gives Gustafsson's α = 0.7/k. A step
-//! with ‖e‖ > 1 is rejected and retried with the (smaller) proposal; the
-//! step after a rejection may not grow.
+//! with ‖e‖ > 1 is rejected and retried with Δt · max(min_factor,
+//! safety · ‖e‖^(−α)), DOPRI5's rejection rule; the step after a rejection
+//! may not grow.
 
 use crate::OdeError;
 
@@ -153,16 +154,13 @@ impl PiController {
             self.rejected_last = false;
             (true, f)
         } else {
-            // Reject with the I-controller factor: the previous error says
-            // nothing about why this step failed.
-            let f = (c.safety * err.powf(-1.0 / self.k())).clamp(c.min_factor, 1.0);
+            // Reject with ‖e‖^(−α) alone, as DOPRI5 does (HNEW = H/MIN(FACC1,
+            // FAC11/SAFE)): the previous error says nothing about why this
+            // step failed.
+            let f = (c.safety * err.powf(-self.alpha)).clamp(c.min_factor, 1.0);
             self.rejected_last = true;
             (false, f)
         }
-    }
-
-    fn k(&self) -> f64 {
-        1.0 / (self.alpha + 0.75 * self.cfg.beta)
     }
 }
 
