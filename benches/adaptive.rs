@@ -19,7 +19,7 @@ use criterion::{Criterion, criterion_group, criterion_main};
 use ode::adaptive::{EmbeddedRk, Tolerances};
 use ode::problems::{Kepler, Lorenz, Problem, VanDerPol};
 use ode::solve::{Output, SolveOptions, solve_adaptive, solve_fixed};
-use ode::{ExplicitRk, OdeSystem};
+use ode::{Counted, ExplicitRk, OdeSystem};
 use ode_solvers::{Dop853, Dopri5, OutputType, Rk4, SVector, System};
 
 /// The peer's view of one of our problems.
@@ -255,9 +255,21 @@ fn run<P: Problem, const N: usize>(c: &mut Criterion, case: &Case<P>) {
             err(&yh, &case.reference),
             eh
         );
-        let (yp, ep) = peer_dopri5::<P, N>(p, t1, &y0, tol);
+        // Both sides' evaluations counted at the system (Counted) rather than
+        // trusted from each solver's own statistics; the peer's `num_eval` is
+        // printed beside its counted figure.
+        let counted = Counted::new(p);
+        let (yp, ep_self) = peer_dopri5::<Counted<&P>, N>(&counted, t1, &y0, tol);
+        let ep = counted.rhs_evals();
+        let counted = Counted::new(p);
+        let (_, eo_self) = ours_dopri5(&mut ours, &counted, t1, &y0, tol);
+        assert_eq!(
+            eo_self,
+            counted.rhs_evals(),
+            "our statistics count every evaluation"
+        );
         println!(
-            "TABLE {:<12} dopri5 tol {tol:>7.0e}  ours err {:>9.2e} rhs {:>6}  ode_solvers err {:>9.2e} rhs {:>6}",
+            "TABLE {:<12} dopri5 tol {tol:>7.0e}  ours err {:>9.2e} rhs {:>6}  ode_solvers err {:>9.2e} rhs {:>6} (its num_eval {ep_self})",
             case.name,
             err(&yo, &case.reference),
             eo,
