@@ -169,16 +169,18 @@ impl PiController {
 /// With d₀ = ‖y₀‖, d₁ = ‖f₀‖ (weighted norms, sc = atol + rtol|y₀|):
 /// h₀ = 0.01 d₀/d₁ (or 10⁻⁶ if d₀ or d₁ < 10⁻⁵); one explicit Euler step
 /// y₁ = y₀ + h₀f₀ gives d₂ = ‖f(t₀ + h₀, y₁) − f₀‖/h₀; then
-/// h₁ = (0.01 / max(d₁, d₂))^(1/(p+1)) (or max(10⁻⁶, 10⁻³h₀) if both
-/// ≤ 10⁻¹⁵), and the step is min(100 h₀, h₁). Costs one RHS evaluation.
-/// `work` (length ≥ 2n) is scratch.
+/// h₁ = (0.01 / max(d₁, d₂))^(1/m) (or max(10⁻⁶, 10⁻³h₀) if both
+/// ≤ 10⁻¹⁵), and the step is min(100 h₀, h₁). The book takes m = p + 1 for
+/// order p; Hairer's codes pass their own `IORD` as m (the driver asks
+/// [`super::AdaptiveStepper::initial_step_order`]). Costs one RHS
+/// evaluation. `work` (length ≥ 2n) is scratch.
 #[allow(clippy::too_many_arguments)]
 pub fn initial_step<S: crate::OdeSystem + ?Sized>(
     sys: &S,
     t0: f64,
     y0: &[f64],
     f0: &[f64],
-    order: u32,
+    m: u32,
     tol: &super::Tolerances,
     work: &mut [f64],
 ) -> f64 {
@@ -199,11 +201,11 @@ pub fn initial_step<S: crate::OdeSystem + ?Sized>(
         f1[i] -= f0[i];
     }
     let d2 = tol.norm(f1, y0, y0) / h0;
-    let m = d1.max(d2);
-    let h1 = if m <= 1e-15 {
+    let d = d1.max(d2);
+    let h1 = if d <= 1e-15 {
         (h0 * 1e-3).max(1e-6)
     } else {
-        (0.01 / m).powf(1.0 / (order as f64 + 1.0))
+        (0.01 / d).powf(1.0 / m as f64)
     };
     (100.0 * h0).min(h1)
 }
@@ -231,6 +233,30 @@ mod tests {
         assert_eq!(c.propose(0.0), (true, 10.0));
         assert_eq!(c.propose(1e30), (false, 0.2));
         assert_eq!(c.propose(f64::NAN), (false, 0.2));
+    }
+
+    struct Growth;
+    impl crate::OdeSystem for Growth {
+        fn dim(&self) -> usize {
+            1
+        }
+        fn rhs(&self, _t: f64, y: &[f64], d: &mut [f64]) {
+            d[0] = -2.0 * y[0];
+        }
+    }
+
+    #[test]
+    fn initial_step_uses_the_given_exponent() {
+        // y' = −2y, y₀ = 1, atol = rtol = 10⁻⁶ so sc = 2·10⁻⁶: by hand
+        // h₀ = 0.01 d₀/d₁ = 0.005, d₁ = 10⁶, d₂ = |λ|²/sc = 2·10⁶, hence
+        // h₁ = (0.01/(2·10⁶))^(1/m) = (5·10⁻⁹)^(1/m) < 100 h₀ = 0.5.
+        let tol = super::super::Tolerances::new(1e-6, 1e-6, 1).unwrap();
+        let mut work = [0.0; 2];
+        for m in [5, 6, 9] {
+            let h = initial_step(&Growth, 0.0, &[1.0], &[-2.0], m, &tol, &mut work);
+            let want = 5e-9f64.powf(1.0 / m as f64);
+            assert!((h - want).abs() < 1e-12 * want, "m {m}: {h} vs {want}");
+        }
     }
 
     #[test]

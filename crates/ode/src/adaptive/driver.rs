@@ -211,7 +211,7 @@ where
             Some(h) => h,
             None => {
                 stats.work.rhs_evals += 1;
-                initial_step(sys, t0, &y, f0, stepper.order(), tol, work)
+                initial_step(sys, t0, &y, f0, stepper.initial_step_order(), tol, work)
             }
         };
         loop {

@@ -75,6 +75,8 @@ pub struct EmbeddedRk {
     dense: Dense,
     error_order: u32,
     dense_order: u32,
+    /// Exponent m of the automatic initial step's (0.01/max(d₁, d₂))^(1/m).
+    initial_step_order: u32,
     /// Stage derivatives, stage-major; DOP853 has 3 extra dense stages.
     k: Vec<f64>,
     stage: Vec<f64>,
@@ -130,6 +132,7 @@ impl EmbeddedRk {
             dense,
             error_order,
             dense_order,
+            initial_step_order: tableau.order() + 1,
             k: vec![0.0; (s + extra_stages) * n],
             stage: vec![0.0; n],
             t0: f64::NAN,
@@ -170,7 +173,13 @@ impl EmbeddedRk {
         let t = tableaus::dopri5();
         let d = Self::embedded_diff(&t);
         let p = tableaus::DOPRI5_DENSE.iter().map(|r| r.to_vec()).collect();
-        Self::build(t, Estimate::Embedded(d), Dense::Poly(p), 5, 4, 0, n)
+        let mut m = Self::build(t, Estimate::Embedded(d), Dense::Poly(p), 5, 4, 0, n);
+        // Hairer's DOPRI5 calls HINIT with IORD = 5, the exponent of its
+        // error estimate, not the book's p + 1 = 6; the peer ode_solvers
+        // Dopri5 does the same (powf(1/5)). The larger first step saves one
+        // step on the Lorenz benchmark at tol 1e-6 and 1e-8.
+        m.initial_step_order = 5;
+        m
     }
 
     /// Dormand–Prince 8(5,3) with DOP853's error estimator and its 7th-order
@@ -191,6 +200,10 @@ impl EmbeddedRk {
         for &(i, j, v) in DOP853_A.iter().filter(|e| e.0 >= 13) {
             rows[i - 13].push((j, v));
         }
+        // DOP853's HINIT gets IORD = 8, but this pair keeps the book's
+        // p + 1 = 9: with 8, the loose-tolerance Kepler runs come out more
+        // accurate than tolerance-proportional (fitted slope 0.83, outside
+        // the 1 ± 0.15 of tests/adaptive_accuracy.rs).
         Self::build(
             t,
             Estimate::Dop853 { e5, e3 },
@@ -475,6 +488,9 @@ impl<S: OdeSystem + ?Sized> AdaptiveStepper<S> for EmbeddedRk {
     }
     fn dense_order(&self) -> u32 {
         self.dense_order
+    }
+    fn initial_step_order(&self) -> u32 {
+        self.initial_step_order
     }
     fn dim(&self) -> usize {
         self.n

@@ -71,6 +71,16 @@ pub trait AdaptiveStepper<S: OdeSystem + ?Sized>: Method {
     /// steps is O(Δtᵖ⁺¹) locally).
     fn dense_order(&self) -> u32;
 
+    /// The exponent m in the automatic initial step's
+    /// h₁ = (0.01 / max(d₁, d₂))^(1/m) (see [`initial_step`]). Default
+    /// m = p + 1, the rule of *Solving ODEs I* §II.4 for a method of order p;
+    /// `dopri5` overrides it with the `IORD = 5` of Hairer's DOPRI5 code;
+    /// `dop853` keeps p + 1 = 9 rather than DOP853's `IORD = 8` (see
+    /// [`EmbeddedRk::dop853`]'s source for the measured reason).
+    fn initial_step_order(&self) -> u32 {
+        self.order() + 1
+    }
+
     /// Dimension the workspace was built for.
     fn dim(&self) -> usize;
 
