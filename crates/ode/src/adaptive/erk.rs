@@ -176,7 +176,7 @@ impl EmbeddedRk {
         let mut m = Self::build(t, Estimate::Embedded(d), Dense::Poly(p), 5, 4, 0, n);
         // Hairer's DOPRI5 calls HINIT with IORD = 5, the exponent of its
         // error estimate, not the book's p + 1 = 6; the peer ode_solvers
-        // Dopri5 does the same (powf(1/5)). The larger first step saves one
+        // Dopri5 does the same (powf(1/5)). That first step saves one
         // step on the Lorenz benchmark at tol 1e-6 and 1e-8.
         m.initial_step_order = 5;
         m
