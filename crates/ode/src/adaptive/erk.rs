@@ -1,12 +1,10 @@
 //! Explicit embedded Runge–Kutta pairs with FSAL and dense output
 //! (lecture slides "Runge-Kutta Schemes" and "Time discretization").
 
-use num_complex::Complex64;
-
 use super::tableaus::{self, BS3_DENSE, DOP853_A, DOP853_BHAT3, DOP853_C, DOP853_D, DOP853_E5};
 use super::{AdaptiveStepper, Attempt, Tolerances};
 use crate::error::{check_dim, check_dt, check_finite};
-use crate::stepper::{Method, StabilityProperties, StepStats, Stepper};
+use crate::stepper::{StepStats, Stepper};
 use crate::{OdeError, OdeSystem, Tableau};
 
 /// How the local error is estimated.
@@ -461,26 +459,7 @@ fn combine_n<const N: usize>(
     target[..N].copy_from_slice(&acc);
 }
 
-impl Method for EmbeddedRk {
-    fn id(&self) -> &str {
-        self.tableau.id()
-    }
-    fn order(&self) -> u32 {
-        self.tableau.order()
-    }
-    fn is_implicit(&self) -> bool {
-        false
-    }
-    fn stability(&self, z: Complex64) -> Option<Complex64> {
-        self.tableau.stability(z)
-    }
-    fn stability_properties(&self) -> Option<StabilityProperties> {
-        Some(StabilityProperties {
-            a_stable: false,
-            l_stable: false,
-        })
-    }
-}
+crate::explicit::explicit_tableau_method!(EmbeddedRk);
 
 impl<S: OdeSystem + ?Sized> AdaptiveStepper<S> for EmbeddedRk {
     fn error_order(&self) -> u32 {
@@ -664,6 +643,7 @@ impl<S: OdeSystem + ?Sized> Stepper<S> for EmbeddedRk {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::Method;
 
     struct Decay;
     impl OdeSystem for Decay {

@@ -7,6 +7,36 @@
 //! because that is the form the lecture teaches and whose agreement with the
 //! tableau form is a test.
 
+/// `Method` for an explicit stepper that keeps its tableau in
+/// `self.tableau`: id, order and R(z) = 1 + z bᵀ(I − zA)⁻¹𝟙 come from the
+/// tableau (so the lecture's SSP forms report exactly their tableau forms'
+/// R(z)), and no explicit method is A-stable (R is a polynomial).
+macro_rules! explicit_tableau_method {
+    ($ty:ty) => {
+        impl $crate::stepper::Method for $ty {
+            fn id(&self) -> &str {
+                self.tableau.id()
+            }
+            fn order(&self) -> u32 {
+                self.tableau.order()
+            }
+            fn is_implicit(&self) -> bool {
+                false
+            }
+            fn stability(&self, z: num_complex::Complex64) -> Option<num_complex::Complex64> {
+                self.tableau.stability(z)
+            }
+            fn stability_properties(&self) -> Option<$crate::stepper::StabilityProperties> {
+                Some($crate::stepper::StabilityProperties {
+                    a_stable: false,
+                    l_stable: false,
+                })
+            }
+        }
+    };
+}
+pub(crate) use explicit_tableau_method;
+
 pub(crate) mod kernels;
 mod rk;
 mod ssp;

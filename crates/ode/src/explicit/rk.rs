@@ -1,8 +1,6 @@
-use num_complex::Complex64;
-
 use super::kernels::{accumulate_checked, combine, dt_ok};
 use crate::error::{check_dim, check_dt, check_finite};
-use crate::stepper::{Method, StabilityProperties, StepStats, Stepper};
+use crate::stepper::{StepStats, Stepper};
 use crate::tableau::{Tableau, known};
 use crate::{OdeError, OdeSystem};
 
@@ -114,26 +112,7 @@ impl ExplicitRk {
     }
 }
 
-impl Method for ExplicitRk {
-    fn id(&self) -> &str {
-        self.tableau.id()
-    }
-    fn order(&self) -> u32 {
-        self.tableau.order()
-    }
-    fn is_implicit(&self) -> bool {
-        false
-    }
-    fn stability(&self, z: Complex64) -> Option<Complex64> {
-        self.tableau.stability(z)
-    }
-    fn stability_properties(&self) -> Option<StabilityProperties> {
-        Some(StabilityProperties {
-            a_stable: false,
-            l_stable: false,
-        })
-    }
-}
+crate::explicit::explicit_tableau_method!(ExplicitRk);
 
 /// The stored tableaus whose coefficients the fixed-size kernels have as
 /// literals, so the unrolled loops fold their zeros and constants away.
@@ -351,6 +330,7 @@ impl ExplicitRk {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::Method;
 
     /// y' = (−y₁ + sin t, y₀ y₁ − y₂, …): nonlinear and t-dependent, so
     /// every stage node and coupling is exercised.

@@ -1,8 +1,6 @@
-use num_complex::Complex64;
-
 use super::kernels::{dt_ok, update_checked};
 use crate::error::{check_dim, check_dt, check_finite};
-use crate::stepper::{Method, StabilityProperties, StepStats, Stepper};
+use crate::stepper::{StepStats, Stepper};
 use crate::tableau::{Tableau, known};
 use crate::{OdeError, OdeSystem};
 
@@ -54,26 +52,7 @@ impl SspRk2 {
     }
 }
 
-impl Method for SspRk2 {
-    fn id(&self) -> &str {
-        "ssp_rk2"
-    }
-    fn order(&self) -> u32 {
-        2
-    }
-    fn is_implicit(&self) -> bool {
-        false
-    }
-    fn stability(&self, z: Complex64) -> Option<Complex64> {
-        self.tableau.stability(z)
-    }
-    fn stability_properties(&self) -> Option<StabilityProperties> {
-        Some(StabilityProperties {
-            a_stable: false,
-            l_stable: false,
-        })
-    }
-}
+crate::explicit::explicit_tableau_method!(SspRk2);
 
 impl<S: OdeSystem + ?Sized> Stepper<S> for SspRk2 {
     fn step(&mut self, sys: &S, t: f64, dt: f64, y: &mut [f64]) -> Result<StepStats, OdeError> {
@@ -136,26 +115,7 @@ impl SspRk3 {
     }
 }
 
-impl Method for SspRk3 {
-    fn id(&self) -> &str {
-        "ssp_rk3"
-    }
-    fn order(&self) -> u32 {
-        3
-    }
-    fn is_implicit(&self) -> bool {
-        false
-    }
-    fn stability(&self, z: Complex64) -> Option<Complex64> {
-        self.tableau.stability(z)
-    }
-    fn stability_properties(&self) -> Option<StabilityProperties> {
-        Some(StabilityProperties {
-            a_stable: false,
-            l_stable: false,
-        })
-    }
-}
+crate::explicit::explicit_tableau_method!(SspRk3);
 
 impl<S: OdeSystem + ?Sized> Stepper<S> for SspRk3 {
     fn step(&mut self, sys: &S, t: f64, dt: f64, y: &mut [f64]) -> Result<StepStats, OdeError> {
