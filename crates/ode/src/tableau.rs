@@ -180,6 +180,30 @@ impl Tableau {
         (0..s).all(|i| (i + 1..s).all(|j| self.a(i, j) == 0.0))
     }
 
+    /// Non-zero entries (j, aᵢⱼ) with j < i of each row of A, so explicit
+    /// stage loops skip the zeros (SSP and RK4 rows are mostly zero) instead
+    /// of streaming extra stage vectors through memory.
+    pub(crate) fn lower_nonzeros(&self) -> Vec<Vec<(usize, f64)>> {
+        (0..self.stages())
+            .map(|i| {
+                (0..i)
+                    .filter(|&j| self.a(i, j) != 0.0)
+                    .map(|j| (j, self.a(i, j)))
+                    .collect()
+            })
+            .collect()
+    }
+
+    /// Non-zero weights (i, bᵢ), for the same reason.
+    pub(crate) fn nonzero_weights(&self) -> Vec<(usize, f64)> {
+        self.b
+            .iter()
+            .enumerate()
+            .filter(|(_, b)| **b != 0.0)
+            .map(|(i, b)| (i, *b))
+            .collect()
+    }
+
     /// R(z) = 1 + z bᵀ(I − zA)⁻¹𝟙, by Gaussian elimination with partial
     /// pivoting on the s×s complex system; `None` where I − zA is singular
     /// (a pole of R).

@@ -103,21 +103,7 @@ impl EmbeddedRk {
         n: usize,
     ) -> Self {
         let s = tableau.stages();
-        let rows = (0..s)
-            .map(|i| {
-                (0..i)
-                    .filter(|&j| tableau.a(i, j) != 0.0)
-                    .map(|j| (j, tableau.a(i, j)))
-                    .collect()
-            })
-            .collect();
-        let weights = tableau
-            .b()
-            .iter()
-            .enumerate()
-            .filter(|(_, b)| **b != 0.0)
-            .map(|(i, b)| (i, *b))
-            .collect();
+        let (rows, weights) = (tableau.lower_nonzeros(), tableau.nonzero_weights());
         let fsal = tableau.c()[s - 1] == 1.0
             && tableau.b()[s - 1] == 0.0
             && (0..s).all(|j| tableau.a(s - 1, j) == tableau.b()[j]);

@@ -52,21 +52,7 @@ impl ExplicitRk {
             });
         }
         let s = tableau.stages();
-        let rows = (0..s)
-            .map(|i| {
-                (0..i)
-                    .filter(|&j| tableau.a(i, j) != 0.0)
-                    .map(|j| (j, tableau.a(i, j)))
-                    .collect()
-            })
-            .collect();
-        let weights = tableau
-            .b()
-            .iter()
-            .enumerate()
-            .filter(|(_, b)| **b != 0.0)
-            .map(|(i, b)| (i, *b))
-            .collect();
+        let (rows, weights) = (tableau.lower_nonzeros(), tableau.nonzero_weights());
         Ok(ExplicitRk {
             n,
             k: vec![0.0; s * n],
