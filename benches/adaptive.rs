@@ -113,30 +113,47 @@ fn ours_rk4<P: OdeSystem>(
     (s.y_end, s.stats.work.rhs_evals)
 }
 
+/// Dormand–Prince 5(4) coefficients as plain arrays for the hand-written
+/// loop, built once outside the timed region (as a hand-written solver
+/// would have them as constants).
+struct Dp5 {
+    a: [[f64; 7]; 7],
+    c: [f64; 7],
+    d: [f64; 7],
+}
+
+impl Dp5 {
+    fn new() -> Self {
+        let tab = ode::adaptive::dopri5();
+        let mut a = [[0.0; 7]; 7];
+        for (i, row) in a.iter_mut().enumerate() {
+            for (j, v) in row.iter_mut().enumerate() {
+                *v = tab.a(i, j);
+            }
+        }
+        let c: [f64; 7] = tab.c().try_into().unwrap();
+        let (bh, _) = tab.embedded().unwrap();
+        let mut d = [0.0; 7];
+        for j in 0..7 {
+            d[j] = tab.b()[j] - bh[j];
+        }
+        Dp5 { a, c, d }
+    }
+}
+
 /// The floor: Dormand–Prince 5(4) written out for one fixed dimension, with
 /// the same error norm, PI controller (β = 0.04), FSAL reuse and a given
 /// first step, and none of the library's generality (no events, dense
 /// output, checks or statistics beyond the evaluation count).
 fn hand_dopri5<P: OdeSystem, const N: usize>(
+    dp: &Dp5,
     p: &P,
     t1: f64,
     y0: &[f64],
     tol: f64,
     h0: f64,
 ) -> (Vec<f64>, u64) {
-    let tab = ode::adaptive::dopri5();
-    let mut a = [[0.0; 7]; 7];
-    for (i, row) in a.iter_mut().enumerate() {
-        for (j, v) in row.iter_mut().enumerate() {
-            *v = tab.a(i, j);
-        }
-    }
-    let c: [f64; 7] = tab.c().try_into().unwrap();
-    let (bh, _) = tab.embedded().unwrap();
-    let mut d = [0.0; 7];
-    for j in 0..7 {
-        d[j] = tab.b()[j] - bh[j];
-    }
+    let (a, c, d) = (&dp.a, &dp.c, &dp.d);
     let mut y = [0.0; N];
     y.copy_from_slice(y0);
     let mut k = [[0.0; N]; 7];
@@ -245,10 +262,11 @@ const STEPS: [usize; 2] = [256, 2048];
 fn run<P: Problem, const N: usize>(c: &mut Criterion, case: &Case<P>) {
     let (p, t1, y0) = (&case.p, case.t1, case.p.y0());
     let mut ours = EmbeddedRk::dopri5(N);
+    let dp = Dp5::new();
     let mut rk4 = ExplicitRk::rk4(N);
     for tol in TOLS {
         let (yo, eo) = ours_dopri5(&mut ours, p, t1, &y0, tol);
-        let (yh, eh) = hand_dopri5::<P, N>(p, t1, &y0, tol, first_step(p, t1, &y0, tol));
+        let (yh, eh) = hand_dopri5::<P, N>(&dp, p, t1, &y0, tol, first_step(p, t1, &y0, tol));
         println!(
             "TABLE {:<12} dopri5 tol {tol:>7.0e}  hand-written loop err {:>9.2e} rhs {:>6}",
             case.name,
@@ -303,7 +321,7 @@ fn run<P: Problem, const N: usize>(c: &mut Criterion, case: &Case<P>) {
         });
         let h0 = first_step(p, t1, &y0, tol);
         g.bench_function(format!("dopri5/hand_loop/{tol:e}"), |b| {
-            b.iter(|| hand_dopri5::<P, N>(black_box(p), t1, black_box(&y0), tol, h0))
+            b.iter(|| hand_dopri5::<P, N>(&dp, black_box(p), t1, black_box(&y0), tol, h0))
         });
         g.bench_function(format!("dopri5/ode_solvers/{tol:e}"), |b| {
             b.iter(|| peer_dopri5::<P, N>(black_box(p), t1, black_box(&y0), tol))

@@ -219,6 +219,7 @@ impl OdeError {
 }
 
 /// Check a step size: finite and strictly positive.
+#[inline]
 pub fn check_dt(dt: f64) -> Result<(), OdeError> {
     if dt.is_finite() && dt > 0.0 {
         Ok(())
@@ -228,6 +229,7 @@ pub fn check_dt(dt: f64) -> Result<(), OdeError> {
 }
 
 /// Check a slice length against the expected dimension.
+#[inline]
 pub fn check_dim(what: &'static str, expected: usize, found: usize) -> Result<(), OdeError> {
     if expected == found {
         Ok(())

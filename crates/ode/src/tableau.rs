@@ -142,26 +142,32 @@ impl Tableau {
         &self.id
     }
     /// Claimed (and verified) order.
+    #[inline]
     pub fn order(&self) -> u32 {
         self.order
     }
     /// Number of stages s.
+    #[inline]
     pub fn stages(&self) -> usize {
         self.b.len()
     }
     /// aᵢⱼ.
+    #[inline]
     pub fn a(&self, i: usize, j: usize) -> f64 {
         self.a[i * self.stages() + j]
     }
     /// A, row-major s×s.
+    #[inline]
     pub fn a_flat(&self) -> &[f64] {
         &self.a
     }
     /// Weights b.
+    #[inline]
     pub fn b(&self) -> &[f64] {
         &self.b
     }
     /// Nodes c.
+    #[inline]
     pub fn c(&self) -> &[f64] {
         &self.c
     }

@@ -191,27 +191,33 @@ where
     let mut stats = SolveStats::default();
     let mut rec = Recorder::new(&opts.output, n);
     let mut events = Vec::new();
-    let mut y = y0.to_vec();
-    let mut y_new = vec![0.0; n];
-    // f(t₀), the initial-step scratch and the output buffer share one block.
-    let mut scratch = vec![0.0; 4 * n];
-    let (f0, rest) = scratch.split_at_mut(n);
+    // The state, the candidate, f(t₀), the initial-step scratch and the
+    // output buffer share one block, which becomes the returned final
+    // state: a solve allocates little besides its result (an allocation
+    // costs as much as a step of a small system), and accepting a step
+    // swaps two slices instead of copying.
+    let mut scratch = vec![0.0; 6 * n];
+    let mut swapped = false;
+    let (mut y, rest) = scratch.split_at_mut(n);
+    y.copy_from_slice(y0);
+    let (mut y_new, rest) = rest.split_at_mut(n);
+    let (f0, rest) = rest.split_at_mut(n);
     let (work, buf) = rest.split_at_mut(2 * n);
 
     AdaptiveStepper::reset(stepper);
-    rec.start(t0, &y);
-    scanner.init(&opts.events, t0, &y);
+    rec.start(t0, y);
+    scanner.init(&opts.events, t0, y);
     let mut t = t0;
     let mut status = Status::Completed;
     if t1 > t0 {
-        sys.rhs(t0, &y, f0);
+        sys.rhs(t0, y, f0);
         stats.work.rhs_evals += 1;
-        stepper.seed_derivative(t0, &y, f0);
+        stepper.seed_derivative(t0, y, f0);
         let mut h = match opts.h0 {
             Some(h) => h,
             None => {
                 stats.work.rhs_evals += 1;
-                initial_step(sys, t0, &y, f0, stepper.initial_step_order(), tol, work)
+                initial_step(sys, t0, y, f0, stepper.initial_step_order(), tol, work)
             }
         };
         loop {
@@ -235,7 +241,7 @@ where
             if dt.is_nan() || dt < 10.0 * f64::EPSILON * t.abs() || dt < f64::MIN_POSITIVE {
                 return Err(OdeError::StepSizeUnderflow { t, dt });
             }
-            let a = stepper.attempt(sys, t, dt, &y, &mut y_new, tol)?;
+            let a = stepper.attempt(sys, t, dt, y, y_new, tol)?;
             add(&mut stats.work, &a.stats);
             let (ok, fac) = ctrl.propose(a.err);
             h = dt * fac;
@@ -258,8 +264,9 @@ where
             };
             match cut {
                 None => {
-                    rec.step(t_new, &y_new, &mut interp, buf);
+                    rec.step(t_new, y_new, &mut interp, buf);
                     std::mem::swap(&mut y, &mut y_new);
+                    swapped = !swapped;
                     t = t_new;
                     if last {
                         break;
@@ -267,21 +274,30 @@ where
                 }
                 Some((t_ev, i)) => {
                     y.copy_from_slice(&scanner.y_event);
-                    rec.step(t_ev, &y, &mut interp, buf);
+                    rec.step(t_ev, y, &mut interp, buf);
                     let ev = &opts.events[i];
-                    ev.apply_reset(t_ev, &mut y);
-                    check_finite(t_ev, &y)?;
+                    ev.apply_reset(t_ev, y);
+                    check_finite(t_ev, y)?;
                     t = t_ev;
                     if ev.is_terminal() {
                         status = Status::Terminated { event: i };
                         break;
                     }
-                    scanner.init(&opts.events, t, &y);
+                    scanner.init(&opts.events, t, y);
                 }
             }
         }
     }
-    rec.finish(t, &y);
+    rec.finish(t, y);
+    if swapped {
+        scratch.copy_within(n..2 * n, 0);
+    }
+    scratch.truncate(n);
+    // Small blocks keep their spare capacity (a few KiB at most) rather
+    // than pay a reallocation; large ones give it back.
+    if n > 64 {
+        scratch.shrink_to_fit();
+    }
     Ok(Solution {
         method: stepper.id().to_string(),
         n,
@@ -290,7 +306,7 @@ where
         events,
         status,
         t_end: t,
-        y_end: y,
+        y_end: scratch,
         stats,
     })
 }

@@ -70,6 +70,9 @@ pub struct EmbeddedRk {
     weights: Vec<(usize, f64)>,
     fsal: bool,
     estimate: Estimate,
+    /// b − b̂ for every stage (zeros included) when the estimate is
+    /// [`Estimate::Embedded`]; the fused small-system attempt reads it.
+    err_weights: Vec<f64>,
     dense: Dense,
     error_order: u32,
     dense_order: u32,
@@ -107,7 +110,15 @@ impl EmbeddedRk {
         let fsal = tableau.c()[s - 1] == 1.0
             && tableau.b()[s - 1] == 0.0
             && (0..s).all(|j| tableau.a(s - 1, j) == tableau.b()[j]);
+        let mut err_weights = Vec::new();
+        if let Estimate::Embedded(d) = &estimate {
+            err_weights = vec![0.0; s];
+            for &(j, v) in d {
+                err_weights[j] = v;
+            }
+        }
         EmbeddedRk {
+            err_weights,
             n,
             rows,
             weights,
@@ -329,6 +340,118 @@ impl EmbeddedRk {
         }
     }
 
+    /// The whole trial step of an FSAL pair with an embedded estimate
+    /// (`bs3`, `dopri5`) when the stage count ST and dimension N are known
+    /// at compile time (n ≤ 6): first-stage reuse, the stages, the candidate
+    /// and the weighted error norm in one pass with the stage derivatives
+    /// and the error vector on the stack. The arithmetic and its order are
+    /// those of the generic path ([`Self::stages`] then
+    /// [`Self::error_norm`]), so both give the same bits; small systems,
+    /// which dominate adaptive benchmarks, then pay for the arithmetic
+    /// rather than for loops, calls and reloads. Returns `None` if (s, n)
+    /// has no instantiation, else (‖e‖, RHS evaluations).
+    #[inline]
+    fn fused_attempt<S: OdeSystem + ?Sized>(
+        &mut self,
+        sys: &S,
+        t: f64,
+        dt: f64,
+        y: &[f64],
+        y_new: &mut [f64],
+        tol: &Tolerances,
+    ) -> Option<(f64, u64)> {
+        macro_rules! dispatch {
+            ($($st:literal),*) => {
+                match (self.tableau.stages(), self.n) {
+                    $(
+                        ($st, 1) => self.fused::<S, $st, 1>(sys, t, dt, y, y_new, tol),
+                        ($st, 2) => self.fused::<S, $st, 2>(sys, t, dt, y, y_new, tol),
+                        ($st, 3) => self.fused::<S, $st, 3>(sys, t, dt, y, y_new, tol),
+                        ($st, 4) => self.fused::<S, $st, 4>(sys, t, dt, y, y_new, tol),
+                        ($st, 5) => self.fused::<S, $st, 5>(sys, t, dt, y, y_new, tol),
+                        ($st, 6) => self.fused::<S, $st, 6>(sys, t, dt, y, y_new, tol),
+                    )*
+                    _ => return None,
+                }
+            };
+        }
+        if !self.fsal || self.err_weights.is_empty() {
+            return None;
+        }
+        Some(dispatch!(4, 7))
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn fused<S: OdeSystem + ?Sized, const ST: usize, const N: usize>(
+        &mut self,
+        sys: &S,
+        t: f64,
+        dt: f64,
+        y: &[f64],
+        y_new: &mut [f64],
+        tol: &Tolerances,
+    ) -> (f64, u64) {
+        let mut y0 = [0.0; N];
+        y0.copy_from_slice(&y[..N]);
+        let mut k = [[0.0; N]; ST];
+        let mut evals = ST as u64 - 1;
+        // The same reuse rule as `stages`: after an accepted step, the FSAL
+        // stage if this step continues from its end; after a rejection, the
+        // first stage if the retry starts from the same point.
+        if self.accepted_pending && t == self.t1 && y0[..] == self.y1[..N] {
+            k[0].copy_from_slice(&self.k[(ST - 1) * N..ST * N]);
+        } else if !self.accepted_pending && self.k0_valid && t == self.t0 && y0[..] == self.y0[..N]
+        {
+            k[0].copy_from_slice(&self.k[..N]);
+        } else {
+            sys.rhs(t, &y0, &mut k[0]);
+            evals += 1;
+        }
+        self.accepted_pending = false;
+        self.k0_valid = true;
+        self.t0 = t;
+        self.y0[..N].copy_from_slice(&y0);
+        // One bounds check per slice instead of one per coefficient.
+        let a = &self.tableau.a_flat()[..ST * ST];
+        let c = &self.tableau.c()[..ST];
+        let mut y1 = y0;
+        for i in 1..ST {
+            let mut acc = y0;
+            for j in 0..i {
+                let h = dt * a[i * ST + j];
+                for m in 0..N {
+                    acc[m] += h * k[j][m];
+                }
+            }
+            sys.rhs(t + c[i] * dt, &acc, &mut k[i]);
+            if i == ST - 1 {
+                y1 = acc;
+            }
+        }
+        let d = &self.err_weights[..ST];
+        let mut e = [0.0; N];
+        for j in 0..ST {
+            let hd = dt * d[j];
+            for m in 0..N {
+                e[m] += hd * k[j][m];
+            }
+        }
+        let (acc, nonfinite) = tol.weighted_sum_sq(&e, &y0, &y1);
+        let err = if nonfinite != 0.0 {
+            f64::INFINITY
+        } else {
+            (acc / N as f64).sqrt()
+        };
+        for (i, ki) in k.iter().enumerate() {
+            self.k[i * N..(i + 1) * N].copy_from_slice(ki);
+        }
+        self.y1[..N].copy_from_slice(&y1);
+        y_new[..N].copy_from_slice(&y1);
+        self.h = dt;
+        self.dense_ready = false;
+        (err, evals)
+    }
+
     /// Weighted RMS norm of the error estimate; ∞ if yₙ₊₁ is not finite (a
     /// non-finite candidate is an infinitely bad step: the controller shrinks
     /// Δt instead of the solve failing on an overflow it can avoid).
@@ -493,9 +616,14 @@ impl<S: OdeSystem + ?Sized> AdaptiveStepper<S> for EmbeddedRk {
             check_dim("system", n, sys.dim())?;
             check_dim("tolerances", n, tol.dim())?;
         }
-        let evals = self.stages(sys, t, dt, y);
-        copy_small(y_new, &self.y1);
-        let e = self.error_norm(tol);
+        let (e, evals) = match self.fused_attempt(sys, t, dt, y, y_new, tol) {
+            Some(r) => r,
+            None => {
+                let evals = self.stages(sys, t, dt, y);
+                copy_small(y_new, &self.y1);
+                (self.error_norm(tol), evals)
+            }
+        };
         let err = if e.is_nan() { f64::INFINITY } else { e };
         Ok(Attempt {
             err,

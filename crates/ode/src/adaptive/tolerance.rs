@@ -49,8 +49,10 @@ impl Tol {
     }
 }
 
-/// Validated relative and absolute tolerances for a system of dimension n,
-/// expanded to one value per component so the norm loop has no branches.
+/// Validated relative and absolute tolerances for a system of dimension n.
+/// Scalar pairs are kept as two numbers (a solve with scalar tolerances
+/// allocates nothing for them); per-component values are expanded to one
+/// value per component so the norm loop has no branches.
 ///
 /// ```
 /// use ode::adaptive::Tolerances;
@@ -62,6 +64,8 @@ impl Tol {
 /// ```
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct Tolerances {
+    n: usize,
+    /// Per-component values; empty when both tolerances are scalars.
     rtol: Vec<f64>,
     atol: Vec<f64>,
     /// (rtol, atol) when both are scalars: the norm loop then streams only
@@ -99,40 +103,54 @@ impl Tolerances {
                 allowed: "finite and ≥ 0",
             });
         }
-        let expand = |t: &Tol| match t {
-            Tol::Scalar(v) => vec![*v; n],
-            Tol::PerComponent(v) => v.clone(),
-        };
-        let scalar = match (&rtol, &atol) {
-            (Tol::Scalar(r), Tol::Scalar(a)) => Some((*r, *a)),
-            _ => None,
+        if let (Tol::Scalar(r), Tol::Scalar(a)) = (&rtol, &atol) {
+            return Ok(Tolerances {
+                n,
+                rtol: Vec::new(),
+                atol: Vec::new(),
+                scalar: Some((*r, *a)),
+            });
+        }
+        let expand = |t: Tol| match t {
+            Tol::Scalar(v) => vec![v; n],
+            Tol::PerComponent(v) => v,
         };
         Ok(Tolerances {
-            rtol: expand(&rtol),
-            atol: expand(&atol),
-            scalar,
+            n,
+            rtol: expand(rtol),
+            atol: expand(atol),
+            scalar: None,
         })
     }
 
-    /// System dimension the tolerances were expanded for.
+    /// System dimension the tolerances were built for.
+    #[inline]
     pub fn dim(&self) -> usize {
-        self.rtol.len()
+        self.n
     }
 
     /// The relative tolerance of component `i`.
+    #[inline]
     pub fn rtol(&self, i: usize) -> f64 {
-        self.rtol[i]
+        match self.scalar {
+            Some((r, _)) => r,
+            None => self.rtol[i],
+        }
     }
 
     /// The absolute tolerance of component `i`.
+    #[inline]
     pub fn atol(&self, i: usize) -> f64 {
-        self.atol[i]
+        match self.scalar {
+            Some((_, a)) => a,
+            None => self.atol[i],
+        }
     }
 
     /// scᵢ = atolᵢ + rtolᵢ · max(|y0ᵢ|, |y1ᵢ|).
     #[inline]
     pub fn scale(&self, i: usize, y0: f64, y1: f64) -> f64 {
-        self.atol[i] + self.rtol[i] * y0.abs().max(y1.abs())
+        self.atol(i) + self.rtol(i) * y0.abs().max(y1.abs())
     }
 
     /// Σᵢ (eᵢ/scᵢ)² with scales from `y0` and `y1`, and Σᵢ y1ᵢ·0, which is
@@ -163,11 +181,7 @@ impl Tolerances {
     /// infinite, which rejects the step: the user asked for exactness there.
     pub fn norm(&self, e: &[f64], y0: &[f64], y1: &[f64]) -> f64 {
         let n = e.len();
-        let mut acc = 0.0;
-        for i in 0..n {
-            let r = e[i] / self.scale(i, y0[i], y1[i]);
-            acc += r * r;
-        }
+        let (acc, _) = self.weighted_sum_sq(e, y0, y1);
         if n == 0 { 0.0 } else { (acc / n as f64).sqrt() }
     }
 }
@@ -186,6 +200,18 @@ mod tests {
             Tolerances::new(1e-3, vec![1e-6], 2),
             Err(OdeError::DimensionMismatch { what: "atol", .. })
         ));
+    }
+
+    #[test]
+    fn scalar_and_expanded_tolerances_agree() {
+        let a = Tolerances::new(1e-4, 1e-7, 3).unwrap();
+        let b = Tolerances::new(vec![1e-4; 3], vec![1e-7; 3], 3).unwrap();
+        let (e, y0, y1) = ([3e-5, -1e-6, 2e-4], [0.5, -2.0, 0.0], [0.6, -1.9, 1e-3]);
+        assert_eq!(a.dim(), 3);
+        assert_eq!(a.norm(&e, &y0, &y1), b.norm(&e, &y0, &y1));
+        for i in 0..3 {
+            assert_eq!((a.rtol(i), a.atol(i)), (b.rtol(i), b.atol(i)));
+        }
     }
 
     #[test]

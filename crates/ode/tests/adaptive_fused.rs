@@ -1,0 +1,84 @@
+//! The fused small-system path of `bs3` and `dopri5` (stages, candidate and
+//! error norm in one pass, used for n ≤ 6) against the generic path (used
+//! for n > 6): a system of m identical copies of a problem has, per copy,
+//! the same stages and the same RMS error norm up to the rounding of the
+//! sum over components, so both paths must take the same steps and reach
+//! the same state. A wrong coefficient, FSAL reuse or norm on either path
+//! would change the step count or the state far beyond 1e-12.
+
+use ode::OdeSystem;
+use ode::adaptive::{EmbeddedRk, Event, Tolerances};
+use ode::problems::{Kepler, Lorenz, Problem, VanDerPol};
+use ode::solve::{Output, Solution, SolveOptions, solve_adaptive};
+
+/// m independent copies of `p`, stacked.
+struct Copies<'a> {
+    p: &'a dyn Problem,
+    m: usize,
+}
+
+impl OdeSystem for Copies<'_> {
+    fn dim(&self) -> usize {
+        self.m * self.p.dim()
+    }
+    fn rhs(&self, t: f64, y: &[f64], dy: &mut [f64]) {
+        let n = self.p.dim();
+        for (yc, dc) in y.chunks(n).zip(dy.chunks_mut(n)) {
+            self.p.rhs(t, yc, dc);
+        }
+    }
+}
+
+fn run(make: fn(usize) -> EmbeddedRk, sys: &dyn OdeSystem, y0: &[f64], t1: f64) -> Solution {
+    let n = y0.len();
+    let mut m = make(n);
+    let tol = Tolerances::new(1e-7, 1e-9, n).unwrap();
+    let times: Vec<f64> = (0..=8).map(|k| t1 * k as f64 / 8.0).collect();
+    // An event that never fires keeps the dense output and scanner in play.
+    let opts = SolveOptions {
+        output: Output::Times(times),
+        events: vec![Event::new(|_t, y: &[f64]| y[0] + 1e3)],
+        ..Default::default()
+    };
+    solve_adaptive(&mut m, sys, 0.0, t1, y0, &tol, &opts).unwrap()
+}
+
+#[test]
+fn fused_and_generic_paths_take_the_same_steps() {
+    let kepler = Kepler::new(0.5);
+    let lorenz = Lorenz::standard();
+    let vdp = VanDerPol::new(1.0);
+    let cases: [(&dyn Problem, f64); 3] = [(&kepler, 6.0), (&lorenz, 2.0), (&vdp, 8.0)];
+    for make in [EmbeddedRk::bs3, EmbeddedRk::dopri5] {
+        for (p, t1) in cases {
+            let n = p.dim();
+            let y0 = p.y0();
+            let small = run(make, &Copies { p, m: 1 }, &y0, t1);
+            // 4 copies: n = 8, 12 or 16, all past the fused n ≤ 6.
+            let m = 4;
+            let y0m: Vec<f64> = y0.iter().copied().cycle().take(m * n).collect();
+            let big = run(make, &Copies { p, m }, &y0m, t1);
+            assert!(m * n > 6, "the copies run the generic path");
+            let (a, b) = (&small.stats, &big.stats);
+            assert_eq!(
+                (a.accepted, a.rejected),
+                (b.accepted, b.rejected),
+                "{}: step counts",
+                p.name()
+            );
+            assert_eq!(a.work.rhs_evals, b.work.rhs_evals, "{}", p.name());
+            for (i, ys) in small.y.chunks(n).enumerate() {
+                let yb = &big.y[i * m * n..(i + 1) * m * n];
+                for c in 0..m {
+                    for (u, v) in ys.iter().zip(&yb[c * n..(c + 1) * n]) {
+                        assert!(
+                            (u - v).abs() <= 1e-12 * u.abs().max(1.0),
+                            "{} output {i} copy {c}: {u} vs {v}",
+                            p.name()
+                        );
+                    }
+                }
+            }
+        }
+    }
+}
