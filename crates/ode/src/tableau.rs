@@ -266,63 +266,82 @@ pub(crate) fn stability_with(a: &[f64], b: &[f64], z: Complex64) -> Option<Compl
     r.is_finite().then_some(r)
 }
 
-/// The classical tableaus the catalog is built from.
+/// The classical tableaus the catalog is built from. Each is built and
+/// validated once per process and cloned on later calls (as are the
+/// adaptive pairs' tableaus): checking order conditions can cost more than
+/// a whole loose-tolerance solve (DOP853's 200 conditions ≈ 80 µs).
 pub mod known {
     use super::Tableau;
 
     /// Forward Euler: one stage, b = (1). Order 1, R(z) = 1 + z.
     pub fn forward_euler() -> Tableau {
-        Tableau::new("forward_euler", 1, vec![vec![0.0]], vec![1.0], vec![0.0])
-            .expect("forward Euler tableau is valid")
+        static T: std::sync::OnceLock<Tableau> = std::sync::OnceLock::new();
+        T.get_or_init(|| {
+            Tableau::new("forward_euler", 1, vec![vec![0.0]], vec![1.0], vec![0.0])
+                .expect("forward Euler tableau is valid")
+        })
+        .clone()
     }
 
     /// SSP RK2 (Heun): the lecture's two forward-Euler steps averaged,
     /// yₙ₊₁ = ½yₙ + ½ỹ₂, as a tableau. Order 2, R(z) = 1 + z + z²/2.
     pub fn ssp_rk2() -> Tableau {
-        Tableau::new(
-            "ssp_rk2",
-            2,
-            vec![vec![0.0, 0.0], vec![1.0, 0.0]],
-            vec![0.5, 0.5],
-            vec![0.0, 1.0],
-        )
-        .expect("SSP RK2 tableau is valid")
+        static T: std::sync::OnceLock<Tableau> = std::sync::OnceLock::new();
+        T.get_or_init(|| {
+            Tableau::new(
+                "ssp_rk2",
+                2,
+                vec![vec![0.0, 0.0], vec![1.0, 0.0]],
+                vec![0.5, 0.5],
+                vec![0.0, 1.0],
+            )
+            .expect("SSP RK2 tableau is valid")
+        })
+        .clone()
     }
 
     /// SSP RK3 (Shu–Osher): the lecture's average form as a tableau,
     /// c = (0, 1, ½), a₂₁ = 1, a₃₁ = a₃₂ = ¼, b = (⅙, ⅙, ⅔). Order 3,
     /// R(z) = 1 + z + z²/2 + z³/6.
     pub fn ssp_rk3() -> Tableau {
-        Tableau::new(
-            "ssp_rk3",
-            3,
-            vec![
-                vec![0.0, 0.0, 0.0],
-                vec![1.0, 0.0, 0.0],
-                vec![0.25, 0.25, 0.0],
-            ],
-            vec![1.0 / 6.0, 1.0 / 6.0, 2.0 / 3.0],
-            vec![0.0, 1.0, 0.5],
-        )
-        .expect("SSP RK3 tableau is valid")
+        static T: std::sync::OnceLock<Tableau> = std::sync::OnceLock::new();
+        T.get_or_init(|| {
+            Tableau::new(
+                "ssp_rk3",
+                3,
+                vec![
+                    vec![0.0, 0.0, 0.0],
+                    vec![1.0, 0.0, 0.0],
+                    vec![0.25, 0.25, 0.0],
+                ],
+                vec![1.0 / 6.0, 1.0 / 6.0, 2.0 / 3.0],
+                vec![0.0, 1.0, 0.5],
+            )
+            .expect("SSP RK3 tableau is valid")
+        })
+        .clone()
     }
 
     /// Classic RK4: c = (0, ½, ½, 1), b = (⅙, ⅓, ⅓, ⅙). Order 4,
     /// R(z) = Σ_{k≤4} zᵏ/k!, real-axis boundary ≈ −2.785.
     pub fn rk4() -> Tableau {
-        Tableau::new(
-            "rk4",
-            4,
-            vec![
-                vec![0.0, 0.0, 0.0, 0.0],
-                vec![0.5, 0.0, 0.0, 0.0],
-                vec![0.0, 0.5, 0.0, 0.0],
-                vec![0.0, 0.0, 1.0, 0.0],
-            ],
-            vec![1.0 / 6.0, 1.0 / 3.0, 1.0 / 3.0, 1.0 / 6.0],
-            vec![0.0, 0.5, 0.5, 1.0],
-        )
-        .expect("RK4 tableau is valid")
+        static T: std::sync::OnceLock<Tableau> = std::sync::OnceLock::new();
+        T.get_or_init(|| {
+            Tableau::new(
+                "rk4",
+                4,
+                vec![
+                    vec![0.0, 0.0, 0.0, 0.0],
+                    vec![0.5, 0.0, 0.0, 0.0],
+                    vec![0.0, 0.5, 0.0, 0.0],
+                    vec![0.0, 0.0, 1.0, 0.0],
+                ],
+                vec![1.0 / 6.0, 1.0 / 3.0, 1.0 / 3.0, 1.0 / 6.0],
+                vec![0.0, 0.5, 0.5, 1.0],
+            )
+            .expect("RK4 tableau is valid")
+        })
+        .clone()
     }
 
     /// Butcher's 7-stage method of order 6 (Butcher 1964; Hairer–Nørsett–
@@ -332,53 +351,57 @@ pub mod known {
     /// coefficient being the method's own (order 6 fixes only the first
     /// seven).
     pub fn butcher6() -> Tableau {
-        Tableau::new(
-            "butcher6",
-            6,
-            vec![
-                vec![0.0; 7],
-                vec![1.0 / 3.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
-                vec![0.0, 2.0 / 3.0, 0.0, 0.0, 0.0, 0.0, 0.0],
-                vec![1.0 / 12.0, 1.0 / 3.0, -1.0 / 12.0, 0.0, 0.0, 0.0, 0.0],
+        static T: std::sync::OnceLock<Tableau> = std::sync::OnceLock::new();
+        T.get_or_init(|| {
+            Tableau::new(
+                "butcher6",
+                6,
                 vec![
-                    25.0 / 48.0,
-                    -55.0 / 24.0,
-                    35.0 / 48.0,
-                    15.0 / 8.0,
-                    0.0,
-                    0.0,
-                    0.0,
+                    vec![0.0; 7],
+                    vec![1.0 / 3.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+                    vec![0.0, 2.0 / 3.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+                    vec![1.0 / 12.0, 1.0 / 3.0, -1.0 / 12.0, 0.0, 0.0, 0.0, 0.0],
+                    vec![
+                        25.0 / 48.0,
+                        -55.0 / 24.0,
+                        35.0 / 48.0,
+                        15.0 / 8.0,
+                        0.0,
+                        0.0,
+                        0.0,
+                    ],
+                    vec![3.0 / 20.0, -11.0 / 24.0, -1.0 / 8.0, 0.5, 0.1, 0.0, 0.0],
+                    vec![
+                        -261.0 / 260.0,
+                        33.0 / 13.0,
+                        43.0 / 156.0,
+                        -118.0 / 39.0,
+                        32.0 / 195.0,
+                        80.0 / 39.0,
+                        0.0,
+                    ],
                 ],
-                vec![3.0 / 20.0, -11.0 / 24.0, -1.0 / 8.0, 0.5, 0.1, 0.0, 0.0],
                 vec![
-                    -261.0 / 260.0,
-                    33.0 / 13.0,
-                    43.0 / 156.0,
-                    -118.0 / 39.0,
-                    32.0 / 195.0,
-                    80.0 / 39.0,
+                    13.0 / 200.0,
                     0.0,
+                    11.0 / 40.0,
+                    11.0 / 40.0,
+                    4.0 / 25.0,
+                    4.0 / 25.0,
+                    13.0 / 200.0,
                 ],
-            ],
-            vec![
-                13.0 / 200.0,
-                0.0,
-                11.0 / 40.0,
-                11.0 / 40.0,
-                4.0 / 25.0,
-                4.0 / 25.0,
-                13.0 / 200.0,
-            ],
-            vec![
-                0.0,
-                1.0 / 3.0,
-                2.0 / 3.0,
-                1.0 / 3.0,
-                5.0 / 6.0,
-                1.0 / 6.0,
-                1.0,
-            ],
-        )
-        .expect("Butcher's order-6 tableau is valid")
+                vec![
+                    0.0,
+                    1.0 / 3.0,
+                    2.0 / 3.0,
+                    1.0 / 3.0,
+                    5.0 / 6.0,
+                    1.0 / 6.0,
+                    1.0,
+                ],
+            )
+            .expect("Butcher's order-6 tableau is valid")
+        })
+        .clone()
     }
 }

@@ -28,16 +28,20 @@ fn dense(s: usize, entries: &[(usize, usize, f64)]) -> Vec<Vec<f64>> {
 /// c = (0, ½, ¾, 1), b = (2/9, 1/3, 4/9, 0) of order 3 (FSAL: row 4 = b),
 /// b̂ = (7/24, 1/4, 1/3, 1/8) of order 2.
 pub fn bs3() -> Tableau {
-    let b = vec![2.0 / 9.0, 1.0 / 3.0, 4.0 / 9.0, 0.0];
-    let a = vec![
-        vec![0.0; 4],
-        vec![0.5, 0.0, 0.0, 0.0],
-        vec![0.0, 0.75, 0.0, 0.0],
-        vec![b[0], b[1], b[2], 0.0],
-    ];
-    Tableau::new("bs3", 3, a, b, vec![0.0, 0.5, 0.75, 1.0])
-        .and_then(|t| t.with_embedded(vec![7.0 / 24.0, 0.25, 1.0 / 3.0, 0.125], 2))
-        .expect("published Bogacki–Shampine coefficients satisfy their order conditions")
+    static T: std::sync::OnceLock<Tableau> = std::sync::OnceLock::new();
+    T.get_or_init(|| {
+        let b = vec![2.0 / 9.0, 1.0 / 3.0, 4.0 / 9.0, 0.0];
+        let a = vec![
+            vec![0.0; 4],
+            vec![0.5, 0.0, 0.0, 0.0],
+            vec![0.0, 0.75, 0.0, 0.0],
+            vec![b[0], b[1], b[2], 0.0],
+        ];
+        Tableau::new("bs3", 3, a, b, vec![0.0, 0.5, 0.75, 1.0])
+            .and_then(|t| t.with_embedded(vec![7.0 / 24.0, 0.25, 1.0 / 3.0, 0.125], 2))
+            .expect("published Bogacki–Shampine coefficients satisfy their order conditions")
+    })
+    .clone()
 }
 
 /// The BS3 continuous extension: the cubic Hermite interpolant through
@@ -54,52 +58,56 @@ pub const BS3_DENSE: [[f64; 3]; 4] = [
 /// Runge–Kutta formulae*, J. Comput. Appl. Math. 6 (1980) 19–26), the
 /// method of DOPRI5 and `ode45`. 7 stages, FSAL, b of order 5, b̂ of order 4.
 pub fn dopri5() -> Tableau {
-    let b = [
-        35.0 / 384.0,
-        0.0,
-        500.0 / 1113.0,
-        125.0 / 192.0,
-        -2187.0 / 6784.0,
-        11.0 / 84.0,
-    ];
-    let mut rows = vec![
-        (1, 0, 1.0 / 5.0),
-        (2, 0, 3.0 / 40.0),
-        (2, 1, 9.0 / 40.0),
-        (3, 0, 44.0 / 45.0),
-        (3, 1, -56.0 / 15.0),
-        (3, 2, 32.0 / 9.0),
-        (4, 0, 19372.0 / 6561.0),
-        (4, 1, -25360.0 / 2187.0),
-        (4, 2, 64448.0 / 6561.0),
-        (4, 3, -212.0 / 729.0),
-        (5, 0, 9017.0 / 3168.0),
-        (5, 1, -355.0 / 33.0),
-        (5, 2, 46732.0 / 5247.0),
-        (5, 3, 49.0 / 176.0),
-        (5, 4, -5103.0 / 18656.0),
-    ];
-    rows.extend(b.iter().enumerate().map(|(j, v)| (6, j, *v)));
-    let mut bw = b.to_vec();
-    bw.push(0.0);
-    let b_hat = vec![
-        5179.0 / 57600.0,
-        0.0,
-        7571.0 / 16695.0,
-        393.0 / 640.0,
-        -92097.0 / 339200.0,
-        187.0 / 2100.0,
-        1.0 / 40.0,
-    ];
-    Tableau::new(
-        "dopri5",
-        5,
-        dense(7, &rows),
-        bw,
-        vec![0.0, 0.2, 0.3, 0.8, 8.0 / 9.0, 1.0, 1.0],
-    )
-    .and_then(|t| t.with_embedded(b_hat, 4))
-    .expect("published Dormand–Prince coefficients satisfy their order conditions")
+    static T: std::sync::OnceLock<Tableau> = std::sync::OnceLock::new();
+    T.get_or_init(|| {
+        let b = [
+            35.0 / 384.0,
+            0.0,
+            500.0 / 1113.0,
+            125.0 / 192.0,
+            -2187.0 / 6784.0,
+            11.0 / 84.0,
+        ];
+        let mut rows = vec![
+            (1, 0, 1.0 / 5.0),
+            (2, 0, 3.0 / 40.0),
+            (2, 1, 9.0 / 40.0),
+            (3, 0, 44.0 / 45.0),
+            (3, 1, -56.0 / 15.0),
+            (3, 2, 32.0 / 9.0),
+            (4, 0, 19372.0 / 6561.0),
+            (4, 1, -25360.0 / 2187.0),
+            (4, 2, 64448.0 / 6561.0),
+            (4, 3, -212.0 / 729.0),
+            (5, 0, 9017.0 / 3168.0),
+            (5, 1, -355.0 / 33.0),
+            (5, 2, 46732.0 / 5247.0),
+            (5, 3, 49.0 / 176.0),
+            (5, 4, -5103.0 / 18656.0),
+        ];
+        rows.extend(b.iter().enumerate().map(|(j, v)| (6, j, *v)));
+        let mut bw = b.to_vec();
+        bw.push(0.0);
+        let b_hat = vec![
+            5179.0 / 57600.0,
+            0.0,
+            7571.0 / 16695.0,
+            393.0 / 640.0,
+            -92097.0 / 339200.0,
+            187.0 / 2100.0,
+            1.0 / 40.0,
+        ];
+        Tableau::new(
+            "dopri5",
+            5,
+            dense(7, &rows),
+            bw,
+            vec![0.0, 0.2, 0.3, 0.8, 8.0 / 9.0, 1.0, 1.0],
+        )
+        .and_then(|t| t.with_embedded(b_hat, 4))
+        .expect("published Dormand–Prince coefficients satisfy their order conditions")
+    })
+    .clone()
 }
 
 /// Shampine's continuous extension of Dormand–Prince 5(4) (L. F. Shampine,
@@ -332,26 +340,31 @@ pub const DOP853_D: &[(usize, usize, f64)] = &[
 /// Dormand–Prince 8(5,3) as a 13-stage tableau: the 12 stages of DOP853,
 /// b = row 12 of its A, and the FSAL stage f(tₙ₊₁, yₙ₊₁) as stage 13 with
 /// b₁₃ = 0. b is checked against all 200 order conditions up to order 8;
-/// the embedded b̂₅ = b − e₅ against order 5.
+/// the embedded b̂₅ = b − e₅ against order 5. That check (≈ 80 µs) runs
+/// once per process; later calls clone the validated tableau.
 pub fn dop853() -> Tableau {
-    let s = 13;
-    let mut a = vec![vec![0.0; s]; s];
-    let mut b = vec![0.0; s];
-    for &(i, j, v) in DOP853_A {
-        if i < 12 {
-            a[i][j] = v;
-        } else if i == 12 {
-            b[j] = v;
-            a[12][j] = v;
+    static T: std::sync::OnceLock<Tableau> = std::sync::OnceLock::new();
+    T.get_or_init(|| {
+        let s = 13;
+        let mut a = vec![vec![0.0; s]; s];
+        let mut b = vec![0.0; s];
+        for &(i, j, v) in DOP853_A {
+            if i < 12 {
+                a[i][j] = v;
+            } else if i == 12 {
+                b[j] = v;
+                a[12][j] = v;
+            }
         }
-    }
-    let mut b_hat = b.clone();
-    for &(j, e) in DOP853_E5 {
-        b_hat[j] -= e;
-    }
-    Tableau::new("dop853", 8, a, b, DOP853_C[..s].to_vec())
-        .and_then(|t| t.with_embedded(b_hat, 5))
-        .expect("published DOP853 coefficients satisfy their order conditions")
+        let mut b_hat = b.clone();
+        for &(j, e) in DOP853_E5 {
+            b_hat[j] -= e;
+        }
+        Tableau::new("dop853", 8, a, b, DOP853_C[..s].to_vec())
+            .and_then(|t| t.with_embedded(b_hat, 5))
+            .expect("published DOP853 coefficients satisfy their order conditions")
+    })
+    .clone()
 }
 
 #[cfg(test)]
