@@ -48,8 +48,11 @@ pub struct Point {
     pub error: Option<f64>,
     /// Right-hand-side evaluations (up to the failure, if it failed).
     pub rhs_evals: u64,
-    /// Wall-clock seconds of the solve.
+    /// Wall-clock seconds of the solve: the fastest of `runs` identical
+    /// solves (DiffEqDevTools' `numruns` idea), the RHS counter off.
     pub seconds: f64,
+    /// Number of timed solves behind `seconds`.
+    pub runs: u32,
     /// Accepted steps.
     pub steps: u64,
     /// Why the run failed.
@@ -102,6 +105,11 @@ pub struct Options {
     pub max_steps: u64,
     /// Tolerances 10⁻³ … 10^-tol_decades-2.
     pub tol_decades: i32,
+    /// Wall time of a point is the fastest of up to `max_runs` solves...
+    pub max_runs: u32,
+    /// ...repeated while their total stays under this many seconds, so a
+    /// point's time is not one sample of the scheduler's noise.
+    pub timing_budget: f64,
 }
 
 impl Options {
@@ -112,12 +120,16 @@ impl Options {
                 work_cap: 20_000,
                 max_steps: 5_000,
                 tol_decades: 3,
+                max_runs: 3,
+                timing_budget: 1e-3,
             }
         } else {
             Options {
                 work_cap: 400_000,
                 max_steps: 200_000,
                 tol_decades: 8,
+                max_runs: 15,
+                timing_budget: 10e-3,
             }
         }
     }
@@ -216,6 +228,7 @@ pub fn reference(name: &str) -> Result<Reference, StudyError> {
     })
 }
 
+#[allow(clippy::too_many_arguments)]
 fn one_point(
     catalog: &Catalog,
     method: &str,
@@ -224,6 +237,7 @@ fn one_point(
     name: &str,
     reference: &[f64],
     max_steps: u64,
+    timing: (u32, f64),
 ) -> Result<Point, StudyError> {
     let sys = Counting {
         p: problem(name)?,
@@ -235,10 +249,25 @@ fn one_point(
         max_steps,
         ..Default::default()
     };
+    // The first solve gives the error, the work and a first time; repeats
+    // (the bare problem, same steps: the solve is deterministic) run while
+    // the time spent is under the budget, so a slow point costs one solve
+    // as before and a fast one whose first run was preempted gets retried.
     let start = Instant::now();
     let r = solve(catalog, method, scheme, &sys, t0, t1, &y0, &opts);
-    let seconds = start.elapsed().as_secs_f64();
+    let mut seconds = start.elapsed().as_secs_f64();
     let rhs_evals = sys.rhs.get();
+    let (max_runs, budget) = timing;
+    let (mut spent, mut runs) = (seconds, 1u32);
+    while runs < max_runs && spent < budget {
+        let start = Instant::now();
+        let timed = solve(catalog, method, scheme, sys.p.as_ref(), t0, t1, &y0, &opts);
+        let s = start.elapsed().as_secs_f64();
+        std::hint::black_box(timed.map(|sol| sol.y_end)).ok();
+        seconds = seconds.min(s);
+        spent += s;
+        runs += 1;
+    }
     Ok(match r {
         Ok(sol) => {
             let scale = reference
@@ -257,6 +286,7 @@ fn one_point(
                 error: finite.then_some(err),
                 rhs_evals,
                 seconds,
+                runs,
                 steps: sol.stats.accepted,
                 failure: (!finite).then(|| "non-finite result".into()),
             }
@@ -266,6 +296,7 @@ fn one_point(
             error: None,
             rhs_evals,
             seconds,
+            runs,
             steps: 0,
             failure: Some(e.to_string()),
         },
@@ -327,6 +358,7 @@ pub fn analyze(
                 name,
                 &references[*pi].y,
                 budget,
+                (opts.max_runs, opts.timing_budget),
             );
             pb.inc(1);
             r
@@ -435,12 +467,15 @@ pub fn write(r: &WorkPrecisionReport, cfg: &Config) -> Result<Section, StudyErro
          ‖y(t₁) − y_ref‖∞/‖y_ref‖∞; the references come from an independent implementation, the \
          `ode_solvers` crate's DOP853 at rtol = atol = {REF_TOL:e} (Kepler: the exact solution). \
          Work is every evaluation of f (finite-difference Jacobian columns included) and wall \
-         time (runs in parallel on a shared 2-core machine, so times are indicative). Failed \
+         time, the fastest of up to {} identical solves within {} ms per point (two points run \
+         in parallel on the 2-core machine, so times are indicative). Failed \
          runs (blow-up, Newton failure, step budget) are the crosses on the top edge; the sweep \
          goes on past them.\n",
         Options::new(cfg.quick).work_cap,
         2 + Options::new(cfg.quick).tol_decades,
-        Options::new(cfg.quick).max_steps
+        Options::new(cfg.quick).max_steps,
+        Options::new(cfg.quick).max_runs,
+        Options::new(cfg.quick).timing_budget * 1e3
     );
     let _ = writeln!(b, "| problem | reference |\n|---|---|");
     for re in &r.references {
