@@ -14,15 +14,25 @@
 //! solve (symbolic analysis kept). CG iterations per step are printed.
 //!
 //! Δt = 10⁻³ (Δt·|λ_max| ≈ 80 for m = 100, ≈ 800 for m = 316); CG relative
-//! tolerance 10⁻⁸. Run short:
+//! tolerance 10⁻⁸.
+//!
+//! A second group, `trbdf2_solve`, times whole adaptive `trbdf2` solves
+//! (rtol 10⁻⁶, atol 10⁻⁹) with each store for W: the 1-D Brusselator over
+//! [0, 10] with dense vs sparse LU at n = 200, sparse only at n = 4000
+//! (dense would hold two 4000² matrices and factor each in ≈ 4·10¹⁰ flop),
+//! and the 2-D heat equation at n = 10⁴ over [0, 10⁻²] with sparse LU vs CG.
+//! Run short:
 //! `cargo bench --bench implicit -- --warm-up-time 1 --measurement-time 2`.
 
 use std::hint::black_box;
 
 use criterion::{BatchSize, BenchmarkId, Criterion, criterion_group, criterion_main};
+use ode::adaptive::{Tolerances, TrBdf2};
 use ode::implicit::{Dirk, ImplicitConfig};
 use ode::linear::CgParams;
 use ode::nonlinear::{LinearChoice, NewtonParams};
+use ode::problems::{Brusselator1d, Problem};
+use ode::solve::{Output, SolveOptions, solve_adaptive};
 use ode::{OdeSystem, Stepper};
 
 const DT: f64 = 1e-3;
@@ -307,5 +317,77 @@ fn bench_heat(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, bench_heat);
+/// One adaptive trbdf2 solve; returns the statistics for the printed line.
+fn trbdf2_solve<S: OdeSystem + ?Sized>(
+    m: &mut TrBdf2,
+    sys: &S,
+    t1: f64,
+    y0: &[f64],
+) -> ode::solve::SolveStats {
+    let tol = Tolerances::new(1e-6, 1e-9, y0.len()).expect("valid tolerances");
+    let opts = SolveOptions {
+        output: Output::Final,
+        ..Default::default()
+    };
+    solve_adaptive(m, sys, 0.0, t1, y0, &tol, &opts)
+        .expect("trbdf2 solves")
+        .stats
+}
+
+fn bench_trbdf2(c: &mut Criterion) {
+    let mut g = c.benchmark_group("trbdf2_solve");
+    g.sample_size(10);
+    let cg = LinearChoice::Cg(CgParams {
+        rel_tol: CG_TOL,
+        ..CgParams::default()
+    });
+    let bruss = |grid: usize| {
+        let p = Brusselator1d::new(grid);
+        let y0 = p.y0();
+        (p, y0)
+    };
+    // (problem, grid points, linear stores to time)
+    type Case = (&'static str, usize, Vec<(&'static str, LinearChoice)>);
+    let cases: Vec<Case> = vec![
+        (
+            "brusselator_1d",
+            100,
+            vec![
+                ("dense_lu", LinearChoice::DenseLu),
+                ("sparse_lu", LinearChoice::SparseLu),
+            ],
+        ),
+        (
+            "brusselator_1d",
+            2000,
+            vec![("sparse_lu", LinearChoice::SparseLu)],
+        ),
+    ];
+    for (name, grid, choices) in cases {
+        let (p, y0) = bruss(grid);
+        let n = p.dim();
+        for (lname, linear) in choices {
+            let mut m = TrBdf2::with_linear(n, linear).expect("valid linear choice");
+            let st = trbdf2_solve(&mut m, &p, p.t1(), &y0);
+            eprintln!("trbdf2_solve/{name}/{lname}/{n}: {st:?}");
+            g.bench_function(BenchmarkId::new(format!("{name}/{lname}"), n), |b| {
+                b.iter(|| trbdf2_solve(&mut m, black_box(&p), p.t1(), black_box(&y0)))
+            });
+        }
+    }
+    let heat = Heat2d::new(100);
+    let n = heat.dim();
+    let y0 = heat.y0();
+    for (lname, linear) in [("sparse_lu", LinearChoice::SparseLu), ("cg", cg)] {
+        let mut m = TrBdf2::with_linear(n, linear).expect("valid linear choice");
+        let st = trbdf2_solve(&mut m, &heat, 1e-2, &y0);
+        eprintln!("trbdf2_solve/heat2d/{lname}/{n}: {st:?}");
+        g.bench_function(BenchmarkId::new(format!("heat2d/{lname}"), n), |b| {
+            b.iter(|| trbdf2_solve(&mut m, black_box(&heat), 1e-2, black_box(&y0)))
+        });
+    }
+    g.finish();
+}
+
+criterion_group!(benches, bench_heat, bench_trbdf2);
 criterion_main!(benches);

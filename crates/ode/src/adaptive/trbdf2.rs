@@ -7,6 +7,7 @@ use super::newton::NewtonConfig;
 use super::{AdaptiveStepper, Attempt, Tolerances, hermite_cubic};
 use crate::error::{check_dim, check_dt};
 use crate::linear::DenseLu;
+use crate::nonlinear::{LinearChoice, Newton, NewtonParams};
 use crate::stepper::{Method, StabilityProperties, StepStats, Stepper};
 use crate::{OdeError, OdeSystem, Tableau};
 
@@ -52,6 +53,14 @@ const W: f64 = SQRT2 / 4.0;
 /// when dΔt changes or J is new. Dense output: cubic Hermite on
 /// (yₙ, fₙ, yₙ₊₁, fₙ₊₁).
 ///
+/// Linear algebra: [`TrBdf2::new`] keeps J dense (n² storage, analytic or
+/// forward differences, faer dense LU); [`TrBdf2::with_linear`] with
+/// [`LinearChoice::SparseLu`] or [`LinearChoice::Cg`] uses the Newton
+/// module's stores instead: the system's sparse pattern (values analytic
+/// or by coloured differences, symbolic analysis once, at the first step)
+/// or matrix-free CG, so the storage and the work per factorization follow
+/// the non-zeros, not n².
+///
 /// ```
 /// use ode::adaptive::{AdaptiveStepper, TrBdf2, Tolerances};
 /// use ode::{Method, OdeSystem};
@@ -74,12 +83,10 @@ pub struct TrBdf2 {
     tableau: Tableau,
     /// Newton settings.
     pub newton: NewtonConfig,
-    jac: Vec<f64>,
+    lin: WSolve,
     jac_valid: bool,
     jac_fresh: bool,
     jac_stale: bool,
-    w: Vec<f64>,
-    lu: DenseLu,
     lu_dh: f64,
     f0: Vec<f64>,
     f2: Vec<f64>,
@@ -110,15 +117,112 @@ pub struct TrBdf2 {
     last_failure: (usize, f64),
 }
 
+/// Where J and W = I − dΔt J live.
+#[derive(Debug)]
+enum WSolve {
+    /// J column-major n×n, W and its dense LU.
+    Dense {
+        jac: Vec<f64>,
+        w: Vec<f64>,
+        lu: DenseLu,
+    },
+    /// The Newton module's sparse-LU or CG store, driven through its
+    /// linearize / factor / solve calls (its own stage iteration unused).
+    Shared(Box<Newton>),
+}
+
 /// Why a stage's Newton iteration stopped without converging.
 struct NewtonFailure {
     iters: usize,
     residual: f64,
 }
 
+/// A failed stage: Newton did not converge (the attempt is rejected and Δt
+/// cut), or the set-up cannot work at any Δt (no sparse pattern, bad
+/// pattern index), which ends the solve.
+enum Failure {
+    Newton(NewtonFailure),
+    Fatal(OdeError),
+}
+
+impl From<NewtonFailure> for Failure {
+    fn from(f: NewtonFailure) -> Self {
+        Failure::Newton(f)
+    }
+}
+
+/// A Jacobian that came out non-finite is a failed linearization at this
+/// Δt; any other error is a set-up error.
+fn classify(e: OdeError, newton: NewtonFailure) -> Failure {
+    match e {
+        OdeError::NonFinite { .. } => Failure::Newton(newton),
+        e => Failure::Fatal(e),
+    }
+}
+
+/// b ← W⁻¹b with W as last factored (c = dΔt); `false` if the solve failed.
+fn solve_w<S: OdeSystem + ?Sized>(
+    lin: &mut WSolve,
+    sys: &S,
+    t: f64,
+    c: f64,
+    b: &mut [f64],
+    stats: &mut StepStats,
+) -> bool {
+    match lin {
+        WSolve::Dense { lu, .. } => {
+            let ok = lu.solve_vec(b).is_ok();
+            stats.linear_solves += ok as u64;
+            ok
+        }
+        WSolve::Shared(nw) => nw.solve_w(sys, t, c, b, stats).is_ok(),
+    }
+}
+
 impl TrBdf2 {
-    /// Workspace for a system of dimension `n`.
+    /// Workspace for a system of dimension `n`, with a dense J and LU.
     pub fn new(n: usize) -> Self {
+        Self::build(
+            n,
+            WSolve::Dense {
+                jac: vec![0.0; n * n],
+                w: vec![0.0; n * n],
+                lu: DenseLu::new(n),
+            },
+        )
+    }
+
+    /// Workspace for dimension `n` with the given linear solver for W:
+    /// [`LinearChoice::DenseLu`] is [`TrBdf2::new`]; [`LinearChoice::SparseLu`]
+    /// needs the system's [`jacobian_pattern`](OdeSystem::jacobian_pattern)
+    /// (else the first step returns [`OdeError::Unsupported`]);
+    /// [`LinearChoice::Cg`] needs W SPD (J symmetric negative
+    /// semi-definite, e.g. diffusion) and solves both the stage equations
+    /// and the error filter W⁻¹e iteratively. Errors: invalid CG
+    /// parameters ([`OdeError::InvalidOption`]).
+    pub fn with_linear(n: usize, linear: LinearChoice) -> Result<Self, OdeError> {
+        if linear == LinearChoice::DenseLu {
+            return Ok(Self::new(n));
+        }
+        let params = NewtonParams {
+            linear,
+            ..NewtonParams::default()
+        };
+        Ok(Self::build(
+            n,
+            WSolve::Shared(Box::new(Newton::new(n, params)?)),
+        ))
+    }
+
+    /// Name of the linear solver for W ("dense_lu", "sparse_lu", "cg").
+    pub fn linear_solver_name(&self) -> &'static str {
+        match &self.lin {
+            WSolve::Dense { .. } => "dense_lu",
+            WSolve::Shared(nw) => nw.linear_solver_name(),
+        }
+    }
+
+    fn build(n: usize, lin: WSolve) -> Self {
         let tableau = Tableau::new(
             "trbdf2",
             2,
@@ -133,12 +237,10 @@ impl TrBdf2 {
             n,
             tableau,
             newton: NewtonConfig::default(),
-            jac: vec![0.0; n * n],
+            lin,
             jac_valid: false,
             jac_fresh: false,
             jac_stale: false,
-            w: vec![0.0; n * n],
-            lu: DenseLu::new(n),
             lu_dh: f64::NAN,
             f0: v(),
             f2: v(),
@@ -172,62 +274,69 @@ impl TrBdf2 {
     }
 
     /// J at (t, `self.jy`), or at the step start (tₙ, yₙ) when `at_start`
-    /// (whose f₀ the forward differences can reuse).
+    /// (whose f₀ the dense forward differences can reuse). Errors come from
+    /// the shared stores only (set-up, non-finite values).
     fn evaluate_jacobian<S: OdeSystem + ?Sized>(
         &mut self,
         sys: &S,
         t: f64,
         at_start: bool,
         stats: &mut StepStats,
-    ) {
+    ) -> Result<(), OdeError> {
         let n = self.n;
-        stats.jac_evals += 1;
         if at_start {
             self.jy.copy_from_slice(&self.y0);
         }
-        if !sys.jacobian(t, &self.jy, &mut self.jac) {
-            if at_start {
-                self.fj.copy_from_slice(&self.f0);
-            } else {
-                sys.rhs(t, &self.jy, &mut self.fj);
-                stats.rhs_evals += 1;
-            }
-            self.jz.copy_from_slice(&self.jy);
-            for j in 0..n {
-                let yj = self.jy[j];
-                let dy = f64::EPSILON.sqrt() * yj.abs().max(1e-5);
-                self.jz[j] = yj + dy;
-                sys.rhs(t, &self.jz, &mut self.fz);
-                stats.rhs_evals += 1;
-                for i in 0..n {
-                    self.jac[i + j * n] = (self.fz[i] - self.fj[i]) / dy;
+        self.lu_dh = f64::NAN;
+        match &mut self.lin {
+            WSolve::Dense { jac, .. } => {
+                stats.jac_evals += 1;
+                if !sys.jacobian(t, &self.jy, jac) {
+                    if at_start {
+                        self.fj.copy_from_slice(&self.f0);
+                    } else {
+                        sys.rhs(t, &self.jy, &mut self.fj);
+                        stats.rhs_evals += 1;
+                    }
+                    self.jz.copy_from_slice(&self.jy);
+                    for j in 0..n {
+                        let yj = self.jy[j];
+                        let dy = f64::EPSILON.sqrt() * yj.abs().max(1e-5);
+                        self.jz[j] = yj + dy;
+                        sys.rhs(t, &self.jz, &mut self.fz);
+                        stats.rhs_evals += 1;
+                        for i in 0..n {
+                            jac[i + j * n] = (self.fz[i] - self.fj[i]) / dy;
+                        }
+                        self.jz[j] = yj;
+                    }
                 }
-                self.jz[j] = yj;
             }
+            WSolve::Shared(nw) => nw.linearize_at(sys, self.t0, t, &self.jy, stats)?,
         }
         self.jac_valid = true;
         self.jac_fresh = true;
         self.jac_stale = false;
-        self.lu_dh = f64::NAN;
+        Ok(())
     }
 
-    fn factor(&mut self, dh: f64, stats: &mut StepStats) -> bool {
+    fn factor<S: OdeSystem + ?Sized>(&mut self, sys: &S, dh: f64, stats: &mut StepStats) -> bool {
         let n = self.n;
-        let m = &mut self.w;
-        for j in 0..n {
-            for i in 0..n {
-                let id = if i == j { 1.0 } else { 0.0 };
-                m[i + j * n] = id - dh * self.jac[i + j * n];
+        let ok = match &mut self.lin {
+            WSolve::Dense { jac, w, lu } => {
+                for j in 0..n {
+                    for i in 0..n {
+                        let id = if i == j { 1.0 } else { 0.0 };
+                        w[i + j * n] = id - dh * jac[i + j * n];
+                    }
+                }
+                stats.factorizations += 1;
+                lu.factor_col_major(w).is_ok()
             }
-        }
-        stats.factorizations += 1;
-        if self.lu.factor_col_major(&self.w).is_ok() {
-            self.lu_dh = dh;
-            true
-        } else {
-            self.lu_dh = f64::NAN;
-            false
-        }
+            WSolve::Shared(nw) => nw.factor_w(sys, self.t0, dh, stats).is_ok(),
+        };
+        self.lu_dh = if ok { dh } else { f64::NAN };
+        ok
     }
 
     /// Simplified Newton for z − dh f(tz, z) = ψ from the guess in `self.z`.
@@ -243,7 +352,7 @@ impl TrBdf2 {
         tol: &Tolerances,
         stats: &mut StepStats,
         rate: &mut f64,
-    ) -> Result<(), NewtonFailure> {
+    ) -> Result<(), Failure> {
         self.zbest.copy_from_slice(&self.z);
         let mut eta = self.eta.max(f64::EPSILON).powf(0.8);
         let mut iters = 0;
@@ -273,23 +382,25 @@ impl TrBdf2 {
                 Err(residual) => {
                     let failure = NewtonFailure { iters, residual };
                     if refreshes >= self.newton.max_refreshes {
-                        return Err(failure);
+                        return Err(failure.into());
                     }
                     if j_at_start && !moved {
                         // Newton with J at its own start went nowhere (e.g.
                         // towards the wrong root of a quadratic rate law):
                         // start once from the other guess instead.
                         if alt_used {
-                            return Err(failure);
+                            return Err(failure.into());
                         }
                         alt_used = true;
                         self.zbest.copy_from_slice(&self.zalt);
                     }
                     refreshes += 1;
                     self.jy.copy_from_slice(&self.zbest);
-                    self.evaluate_jacobian(sys, tz, false, stats);
-                    if !self.factor(dh, stats) {
-                        return Err(failure);
+                    if let Err(e) = self.evaluate_jacobian(sys, tz, false, stats) {
+                        return Err(classify(e, failure));
+                    }
+                    if !self.factor(sys, dh, stats) {
+                        return Err(failure.into());
                     }
                     self.z.copy_from_slice(&self.zbest);
                     j_at_start = true;
@@ -326,10 +437,9 @@ impl TrBdf2 {
             for i in 0..n {
                 self.delta[i] = self.psi[i] + dh * self.fz[i] - self.z[i];
             }
-            if self.lu.solve_vec(&mut self.delta).is_err() {
+            if !solve_w(&mut self.lin, sys, self.t0, dh, &mut self.delta, stats) {
                 return Err(f64::NAN);
             }
-            stats.linear_solves += 1;
             stats.newton_iters += 1;
             *iters += 1;
             let mut acc = 0.0;
@@ -386,7 +496,7 @@ impl TrBdf2 {
         dt: f64,
         tol: &Tolerances,
         stats: &mut StepStats,
-    ) -> Result<f64, NewtonFailure> {
+    ) -> Result<f64, Failure> {
         let n = self.n;
         let t = self.t0;
         let dh = D * dt;
@@ -394,21 +504,30 @@ impl TrBdf2 {
             iters: 0,
             residual: f64::NAN,
         };
+        let setup = |e| {
+            classify(
+                e,
+                NewtonFailure {
+                    iters: 0,
+                    residual: f64::NAN,
+                },
+            )
+        };
         if self.jac_stale || !self.jac_valid {
-            self.evaluate_jacobian(sys, t, true, stats);
+            self.evaluate_jacobian(sys, t, true, stats).map_err(setup)?;
         }
         // A fixed-step driver's Δt = tₖ₊₁ − tₖ varies by ≈ ε·t/Δt relative
         // (rounding of the grid points); W with dΔt off by that little is as
         // good a Newton matrix, so only a real change of Δt refactors (a
         // NaN lu_dh always does). 1e-10 covers t/Δt up to ~10⁶.
         let same_dh = (dh - self.lu_dh).abs() <= 1e-10 * dh;
-        if !same_dh && !self.factor(dh, stats) {
+        if !same_dh && !self.factor(sys, dh, stats) {
             if self.jac_fresh {
-                return Err(singular);
+                return Err(singular.into());
             }
-            self.evaluate_jacobian(sys, t, true, stats);
-            if !self.factor(dh, stats) {
-                return Err(singular);
+            self.evaluate_jacobian(sys, t, true, stats).map_err(setup)?;
+            if !self.factor(sys, dh, stats) {
+                return Err(singular.into());
             }
         }
         let mut rate: f64 = 0.0;
@@ -511,13 +630,14 @@ impl<S: OdeSystem + ?Sized> AdaptiveStepper<S> for TrBdf2 {
         self.h = dt;
         let rate = match self.stages(sys, dt, tol, &mut stats) {
             Ok(r) => r,
-            Err(e) => {
+            Err(Failure::Newton(e)) => {
                 self.last_failure = (e.iters, e.residual);
                 return Ok(Attempt {
                     err: f64::INFINITY,
                     stats,
                 });
             }
+            Err(Failure::Fatal(e)) => return Err(e),
         };
         if rate > self.newton.refresh_rate {
             self.jac_stale = true;
@@ -527,11 +647,20 @@ impl<S: OdeSystem + ?Sized> AdaptiveStepper<S> for TrBdf2 {
         for i in 0..self.n {
             self.delta[i] = dt * (e0 * self.f0[i] + e2 * self.f2[i] + e3 * self.f3[i]);
         }
-        self.lu
-            .solve_vec(&mut self.delta)
-            .map_err(|e| OdeError::linear(t, e))?;
-        stats.linear_solves += 1;
-        let err = tol.norm(&self.delta, &self.y0, &self.y1);
+        // A failed filter solve (CG not converging) rejects the step.
+        let filtered = solve_w(
+            &mut self.lin,
+            sys,
+            t,
+            self.lu_dh,
+            &mut self.delta,
+            &mut stats,
+        );
+        let err = if filtered {
+            tol.norm(&self.delta, &self.y0, &self.y1)
+        } else {
+            f64::INFINITY
+        };
         y_new.copy_from_slice(&self.y1);
         Ok(Attempt {
             err: if err.is_finite() { err } else { f64::INFINITY },

@@ -405,6 +405,55 @@ impl Newton {
         }
     }
 
+    /// J at (t, y) into the store of the chosen linear solver (first use
+    /// sets the store up: the sparse pattern's symbolic analysis and the
+    /// column colouring allocate once). For methods that run their own
+    /// stage iteration on this module's Jacobians and solvers (`trbdf2`).
+    pub(crate) fn linearize_at<S: OdeSystem + ?Sized>(
+        &mut self,
+        sys: &S,
+        t_step: f64,
+        t: f64,
+        y: &[f64],
+        stats: &mut StepStats,
+    ) -> Result<(), OdeError> {
+        self.fd_evals.set(0);
+        let r = self.linearize(sys, t_step, t, y, stats);
+        stats.rhs_evals += self.fd_evals.get();
+        r
+    }
+
+    /// Factor W = I − cJ at the last linearization (see [`Self::linearize_at`]).
+    pub(crate) fn factor_w<S: OdeSystem + ?Sized>(
+        &mut self,
+        sys: &S,
+        t_step: f64,
+        c: f64,
+        stats: &mut StepStats,
+    ) -> Result<(), OdeError> {
+        self.fd_evals.set(0);
+        let r = self.factor(sys, t_step, c, stats);
+        stats.rhs_evals += self.fd_evals.get();
+        r
+    }
+
+    /// Overwrite `b` with W⁻¹b, W = I − cJ as last factored.
+    pub(crate) fn solve_w<S: OdeSystem + ?Sized>(
+        &mut self,
+        sys: &S,
+        t_step: f64,
+        c: f64,
+        b: &mut [f64],
+        stats: &mut StepStats,
+    ) -> Result<(), OdeError> {
+        self.fd_evals.set(0);
+        self.delta.copy_from_slice(b);
+        let r = self.solve_linear(sys, t_step, c, stats);
+        b.copy_from_slice(&self.delta);
+        stats.rhs_evals += self.fd_evals.get();
+        r
+    }
+
     /// Evaluate J at (t, y) into the store chosen by the linear solver.
     fn linearize<S: OdeSystem + ?Sized>(
         &mut self,
