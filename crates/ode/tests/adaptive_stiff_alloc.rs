@@ -3,7 +3,8 @@
 //! counting global allocator in this test binary of its own: fixed-size
 //! `step` calls after a warm-up allocate nothing, and an adaptive solve of
 //! thousands of steps allocates exactly as much as one of a few dozen (all
-//! set-up, none per step). The other adaptive pairs are covered by
+//! set-up, none per step), also with the sparse-LU and CG stores for W
+//! once their one-time set-up is done. The other adaptive pairs are covered by
 //! `adaptive_alloc.rs`, the DIRK family by `implicit_alloc.rs`.
 
 use std::alloc::{GlobalAlloc, Layout, System};
@@ -106,4 +107,45 @@ fn adaptive_trbdf2_allocations_do_not_grow_with_the_step_count() {
     // the accuracy; ask for at least 4 times.
     assert!(n_tight > 4 * n_loose, "{n_tight} vs {n_loose} steps");
     assert_eq!(loose, tight, "allocations grew with the step count");
+}
+
+#[test]
+fn sparse_and_cg_trbdf2_steps_do_not_allocate() {
+    use ode::linear::CgParams;
+    use ode::nonlinear::LinearChoice;
+    use ode::problems::{Brusselator1d, Heat1d};
+    let bruss = Brusselator1d::new(30);
+    let heat = Heat1d::new(60);
+    let cg = LinearChoice::Cg(CgParams::default());
+    // (problem, store, Δt, whether J is re-evaluated and W refactored within
+    // the counted steps: the nonlinear Brusselator's rate test does so).
+    let cases: [(&dyn Problem, LinearChoice, f64, bool); 3] = [
+        (&bruss, LinearChoice::SparseLu, 0.05, true),
+        (&heat, LinearChoice::SparseLu, 1e-4, false),
+        (&heat, cg, 1e-4, false),
+    ];
+    for (p, linear, dt, refactors) in cases {
+        let mut s = TrBdf2::with_linear(p.dim(), linear).unwrap();
+        let mut y = p.y0();
+        // Warm-up: pattern set-up, symbolic analysis, first factorization.
+        Stepper::<dyn OdeSystem>::step(&mut s, p, 0.0, dt, &mut y).unwrap();
+        let before = allocs();
+        let mut work = ode::StepStats::default();
+        for k in 1..41 {
+            let st = Stepper::<dyn OdeSystem>::step(&mut s, p, k as f64 * dt, dt, &mut y).unwrap();
+            work += st;
+        }
+        let n = allocs() - before;
+        assert_eq!(
+            n,
+            0,
+            "{} with {}: {n} allocations in 40 steps ({work:?})",
+            p.name(),
+            s.linear_solver_name()
+        );
+        assert!(work.linear_solves >= 40, "{work:?}");
+        if refactors {
+            assert!(work.jac_evals >= 1 && work.factorizations >= 1, "{work:?}");
+        }
+    }
 }
