@@ -316,25 +316,12 @@ impl EmbeddedRk {
         dt: f64,
         y: &[f64],
     ) {
-        let a = self.tableau.a_flat();
-        let c = self.tableau.c();
         let mut k = [[0.0; N]; ST];
         k[0].copy_from_slice(&self.k[..N]);
         let mut y0 = [0.0; N];
         y0.copy_from_slice(&y[..N]);
-        for i in 1..ST {
-            let mut acc = y0;
-            for j in 0..i {
-                let h = dt * a[i * ST + j];
-                for m in 0..N {
-                    acc[m] += h * k[j][m];
-                }
-            }
-            sys.rhs(t + c[i] * dt, &acc, &mut k[i]);
-            if i == ST - 1 {
-                self.y1[..N].copy_from_slice(&acc);
-            }
-        }
+        let y1 = stage_loop(sys, &self.tableau, t, dt, &y0, &mut k);
+        self.y1[..N].copy_from_slice(&y1);
         for (i, ki) in k.iter().enumerate().skip(1) {
             self.k[i * N..(i + 1) * N].copy_from_slice(ki);
         }
@@ -411,23 +398,7 @@ impl EmbeddedRk {
         self.k0_valid = true;
         self.t0 = t;
         self.y0[..N].copy_from_slice(&y0);
-        // One bounds check per slice instead of one per coefficient.
-        let a = &self.tableau.a_flat()[..ST * ST];
-        let c = &self.tableau.c()[..ST];
-        let mut y1 = y0;
-        for i in 1..ST {
-            let mut acc = y0;
-            for j in 0..i {
-                let h = dt * a[i * ST + j];
-                for m in 0..N {
-                    acc[m] += h * k[j][m];
-                }
-            }
-            sys.rhs(t + c[i] * dt, &acc, &mut k[i]);
-            if i == ST - 1 {
-                y1 = acc;
-            }
-        }
+        let y1 = stage_loop(sys, &self.tableau, t, dt, &y0, &mut k);
         let d = &self.err_weights[..ST];
         let mut e = [0.0; N];
         for j in 0..ST {
@@ -495,6 +466,38 @@ impl EmbeddedRk {
             }
         }
     }
+}
+
+/// Stages 2…ST of an explicit tableau with ST and N known at compile time:
+/// kᵢ = f(t + cᵢΔt, y₀ + Δt Σⱼ<ᵢ aᵢⱼ kⱼ) on the stack, k₀ given. Returns the
+/// last stage's argument, which is yₙ₊₁ for an FSAL pair.
+#[inline(always)]
+fn stage_loop<S: OdeSystem + ?Sized, const ST: usize, const N: usize>(
+    sys: &S,
+    tableau: &Tableau,
+    t: f64,
+    dt: f64,
+    y0: &[f64; N],
+    k: &mut [[f64; N]; ST],
+) -> [f64; N] {
+    // One bounds check per slice instead of one per coefficient.
+    let a = &tableau.a_flat()[..ST * ST];
+    let c = &tableau.c()[..ST];
+    let mut last = *y0;
+    for i in 1..ST {
+        let mut acc = *y0;
+        for j in 0..i {
+            let h = dt * a[i * ST + j];
+            for m in 0..N {
+                acc[m] += h * k[j][m];
+            }
+        }
+        sys.rhs(t + c[i] * dt, &acc, &mut k[i]);
+        if i == ST - 1 {
+            last = acc;
+        }
+    }
+    last
 }
 
 /// dst ← src for the short vectors of small systems without a `memcpy`

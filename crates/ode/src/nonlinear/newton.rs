@@ -281,10 +281,7 @@ impl Newton {
     ) -> Result<(), OdeError> {
         crate::error::check_dim("newton stage", self.n, z.len())?;
         crate::error::check_dim("newton stage", self.n, psi.len())?;
-        self.fd_evals.set(0);
-        let result = self.iterate(sys, t_step, tau, c, psi, z, stats);
-        stats.rhs_evals += self.fd_evals.get();
-        result
+        self.counting_fd(stats, |nw, st| nw.iterate(sys, t_step, tau, c, psi, z, st))
     }
 
     #[allow(clippy::too_many_arguments)]
@@ -417,10 +414,7 @@ impl Newton {
         y: &[f64],
         stats: &mut StepStats,
     ) -> Result<(), OdeError> {
-        self.fd_evals.set(0);
-        let r = self.linearize(sys, t_step, t, y, stats);
-        stats.rhs_evals += self.fd_evals.get();
-        r
+        self.counting_fd(stats, |nw, st| nw.linearize(sys, t_step, t, y, st))
     }
 
     /// Factor W = I − cJ at the last linearization (see [`Self::linearize_at`]).
@@ -431,10 +425,7 @@ impl Newton {
         c: f64,
         stats: &mut StepStats,
     ) -> Result<(), OdeError> {
-        self.fd_evals.set(0);
-        let r = self.factor(sys, t_step, c, stats);
-        stats.rhs_evals += self.fd_evals.get();
-        r
+        self.counting_fd(stats, |nw, st| nw.factor(sys, t_step, c, st))
     }
 
     /// Overwrite `b` with W⁻¹b, W = I − cJ as last factored.
@@ -446,10 +437,21 @@ impl Newton {
         b: &mut [f64],
         stats: &mut StepStats,
     ) -> Result<(), OdeError> {
-        self.fd_evals.set(0);
         self.delta.copy_from_slice(b);
-        let r = self.solve_linear(sys, t_step, c, stats);
+        let r = self.counting_fd(stats, |nw, st| nw.solve_linear(sys, t_step, c, st));
         b.copy_from_slice(&self.delta);
+        r
+    }
+
+    /// Run `f`, adding the finite-difference J·v evaluations it makes
+    /// through the operator (counted in a `Cell`) to `stats`.
+    fn counting_fd<R>(
+        &mut self,
+        stats: &mut StepStats,
+        f: impl FnOnce(&mut Self, &mut StepStats) -> R,
+    ) -> R {
+        self.fd_evals.set(0);
+        let r = f(self, stats);
         stats.rhs_evals += self.fd_evals.get();
         r
     }
