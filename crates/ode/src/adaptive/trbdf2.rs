@@ -200,6 +200,27 @@ impl TrBdf2 {
     /// semi-definite, e.g. diffusion) and solves both the stage equations
     /// and the error filter W⁻¹e iteratively. Errors: invalid CG
     /// parameters ([`OdeError::InvalidOption`]).
+    ///
+    /// The catalog's `trbdf2` is the dense one; register a sparse variant
+    /// to reach it through [`crate::solve()`]:
+    ///
+    /// ```
+    /// use ode::adaptive::TrBdf2;
+    /// use ode::nonlinear::LinearChoice;
+    /// use ode::problems::{Heat1d, Problem};
+    /// use ode::{Catalog, OdeSystem, Output, Scheme, SolveOptions, solve};
+    /// let mut cat = Catalog::standard();
+    /// cat.register_adaptive("trbdf2_sparse", |n| {
+    ///     Ok(Box::new(TrBdf2::with_linear(n, LinearChoice::SparseLu)?))
+    /// });
+    /// let p = Heat1d::new(5000); // dense J and W would be 2 × 200 MB
+    /// let opts = SolveOptions { output: Output::Final, ..Default::default() };
+    /// let s = solve(&cat, "trbdf2_sparse", &Scheme::adaptive(1e-5, 1e-8), &p, 0.0, 1e-4, &p.y0(), &opts)
+    ///     .unwrap();
+    /// let mut exact = vec![0.0; p.dim()];
+    /// assert!(p.exact(1e-4, &mut exact));
+    /// assert!((s.y_end[2500] - exact[2500]).abs() < 1e-4);
+    /// ```
     pub fn with_linear(n: usize, linear: LinearChoice) -> Result<Self, OdeError> {
         if linear == LinearChoice::DenseLu {
             return Ok(Self::new(n));
