@@ -212,7 +212,9 @@ impl Tableau {
 
     /// R(z) = 1 + z bᵀ(I − zA)⁻¹𝟙, by Gaussian elimination with partial
     /// pivoting on the s×s complex system; `None` where I − zA is singular
-    /// (a pole of R).
+    /// (a pole of R). For a stiffly accurate tableau (b = last row of A)
+    /// the same value is read off as the last stage of (I − zA)Y = 𝟙,
+    /// which stays accurate at large |z|.
     pub fn stability(&self, z: Complex64) -> Option<Complex64> {
         stability_with(&self.a, &self.b, z)
     }
@@ -261,8 +263,16 @@ pub(crate) fn stability_with(a: &[f64], b: &[f64], z: Complex64) -> Option<Compl
         }
         rhs[i] = acc / m[i * s + i];
     }
-    let btk: Complex64 = b.iter().zip(&rhs).map(|(bi, ki)| ki * *bi).sum();
-    let r = Complex64::new(1.0, 0.0) + z * btk;
+    // rhs is now the stage vector Y = (I − zA)⁻¹𝟙 of y' = λy from y₀ = 1.
+    // Stiffly accurate (b = last row of A): R = Y_s exactly, which avoids
+    // 1 + z bᵀY cancelling at large |z| (an ESDIRK's z·b₁ ≈ 10¹² at
+    // z = −10¹² leaves R at rounding noise ≈ 10⁻⁴ instead of ≈ 10⁻¹¹).
+    let r = if s > 0 && a[(s - 1) * s..] == *b {
+        rhs[s - 1]
+    } else {
+        let btk: Complex64 = b.iter().zip(&rhs).map(|(bi, ki)| ki * *bi).sum();
+        Complex64::new(1.0, 0.0) + z * btk
+    };
     r.is_finite().then_some(r)
 }
 

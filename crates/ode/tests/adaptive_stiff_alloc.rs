@@ -149,3 +149,25 @@ fn sparse_and_cg_trbdf2_steps_do_not_allocate() {
         }
     }
 }
+
+#[test]
+fn adaptive_esdirk_allocations_do_not_grow_with_the_step_count() {
+    let p = Robertson;
+    let y0 = p.y0();
+    let opts = SolveOptions {
+        output: Output::Final,
+        ..Default::default()
+    };
+    let run = |rtol: f64| {
+        let mut m = ode::implicit::Dirk::esdirk(3);
+        let tol = Tolerances::new(rtol, 1e-3 * rtol, 3).unwrap();
+        let before = allocs();
+        let s = solve_adaptive(&mut m, &p, 0.0, 40.0, &y0, &tol, &opts).unwrap();
+        let n = allocs() - before;
+        (n, s.stats.accepted + s.stats.rejected)
+    };
+    let (loose, n_loose) = run(1e-3);
+    let (tight, n_tight) = run(1e-9);
+    assert!(n_tight > 4 * n_loose, "{n_tight} vs {n_loose} steps");
+    assert_eq!(loose, tight, "allocations grew with the step count");
+}

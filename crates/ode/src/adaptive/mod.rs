@@ -10,7 +10,8 @@
 //! so output at any time and event location cost no extra steps.
 //!
 //! Methods: [`EmbeddedRk`] runs `bs3`, `dopri5` and `dop853`; [`TrBdf2`] is
-//! the L-stable adaptive stiff method `trbdf2`. The one entry point that
+//! the L-stable adaptive stiff method `trbdf2` (order 2) and
+//! [`crate::implicit::Dirk::esdirk`] the order-4 L-stable `esdirk`. The one entry point that
 //! drives them (and the fixed-step methods) is [`crate::solve()`].
 
 // Index loops over components and stages mirror the formulas.
@@ -138,8 +139,12 @@ pub(crate) fn register(c: &mut Catalog) {
         Ok(Box::new(EmbeddedRk::dop853(n)))
     });
     c.register("trbdf2", Family::Adaptive, |n| Ok(Box::new(TrBdf2::new(n))));
+    c.register("esdirk", Family::Adaptive, |n| {
+        Ok(Box::new(crate::implicit::Dirk::esdirk(n)))
+    });
     c.register_adaptive("bs3", |n| Ok(Box::new(EmbeddedRk::bs3(n))));
     c.register_adaptive("dopri5", |n| Ok(Box::new(EmbeddedRk::dopri5(n))));
     c.register_adaptive("dop853", |n| Ok(Box::new(EmbeddedRk::dop853(n))));
     c.register_adaptive("trbdf2", |n| Ok(Box::new(TrBdf2::new(n))));
+    c.register_adaptive("esdirk", |n| Ok(Box::new(crate::implicit::Dirk::esdirk(n))));
 }

@@ -3,6 +3,8 @@
 use num_complex::Complex64;
 
 use super::tableaus;
+use crate::LinearError;
+use crate::adaptive::{AdaptiveStepper, Attempt, Tolerances, hermite_cubic};
 use crate::error::{check_dim, check_dt, check_finite};
 use crate::nonlinear::{LinearChoice, Newton, NewtonParams};
 use crate::stepper::{Method, StabilityProperties, StepStats, Stepper};
@@ -75,6 +77,20 @@ pub struct Dirk {
     k: Vec<f64>,
     psi: Vec<f64>,
     z: Vec<f64>,
+    /// b − b̂ (empty without embedded weights), for the adaptive form.
+    err_weights: Vec<f64>,
+    /// The adaptive form's last attempt: start (t₀, y₀), size, candidate
+    /// y₁, its error vector; `k0_valid` when k₁ = f(t₀, y₀) of an explicit
+    /// first stage can be reused by a retry from the same point.
+    t0: f64,
+    h: f64,
+    y0: Vec<f64>,
+    y1: Vec<f64>,
+    err: Vec<f64>,
+    k0_valid: bool,
+    /// The configured Newton tolerances, restored for fixed steps after an
+    /// adaptive solve tied them to its error tolerance.
+    newton_tol: (f64, f64),
 }
 
 impl Dirk {
@@ -96,6 +112,12 @@ impl Dirk {
         }
         let s = tableau.stages();
         let stiffly_accurate = (0..s).all(|j| tableau.a(s - 1, j) == tableau.b()[j]);
+        let err_weights = tableau
+            .embedded()
+            .map(|(bh, _)| tableau.b().iter().zip(bh).map(|(b, bh)| b - bh).collect())
+            .unwrap_or_default();
+        // The adaptive buffers only for a tableau that can be adaptive.
+        let m = if tableau.embedded().is_some() { n } else { 0 };
         Ok(Dirk {
             newton: Newton::new(n, config.newton)?,
             props,
@@ -104,6 +126,14 @@ impl Dirk {
             k: vec![0.0; s * n],
             psi: vec![0.0; n],
             z: vec![0.0; n],
+            err_weights,
+            t0: f64::NAN,
+            h: 0.0,
+            y0: vec![0.0; m],
+            y1: vec![0.0; m],
+            err: vec![0.0; m],
+            k0_valid: false,
+            newton_tol: (config.newton.rtol, config.newton.atol),
             tableau,
         })
     }
@@ -114,6 +144,7 @@ impl Dirk {
             "backward_euler" => tableaus::backward_euler(),
             "trapezoidal" => tableaus::trapezoidal(),
             "implicit_midpoint" => tableaus::implicit_midpoint(),
+            "esdirk" => tableaus::esdirk436(),
             "sdirk2" => tableaus::sdirk2(),
             "sdirk3" => tableaus::sdirk3(),
             _ => return Err(OdeError::UnknownMethod { id: id.to_string() }),
@@ -154,6 +185,12 @@ impl Dirk {
     pub fn sdirk3(n: usize) -> Self {
         Self::by_id("sdirk3", n, ImplicitConfig::default()).expect("default config is valid")
     }
+    /// Kennedy & Carpenter's ESDIRK4(3)6L\[2\]SA (`esdirk`), default
+    /// configuration: order 4 with an order-3 embedding, L-stable, stiffly
+    /// accurate; adaptive through [`AdaptiveStepper`].
+    pub fn esdirk(n: usize) -> Self {
+        Self::by_id("esdirk", n, ImplicitConfig::default()).expect("default config is valid")
+    }
 
     /// The tableau.
     pub fn tableau(&self) -> &Tableau {
@@ -189,13 +226,21 @@ impl Method for Dirk {
     }
 }
 
-impl<S: OdeSystem + ?Sized> Stepper<S> for Dirk {
-    fn step(&mut self, sys: &S, t: f64, dt: f64, y: &mut [f64]) -> Result<StepStats, OdeError> {
-        check_dt(dt)?;
+impl Dirk {
+    /// All stages of a step of size dt from (t, y) into `self.k` (the last
+    /// stage's value in `self.z`); the first stage is taken from `self.k`
+    /// when `reuse_first` (an explicit first stage already evaluated at the
+    /// same point).
+    fn stages<S: OdeSystem + ?Sized>(
+        &mut self,
+        sys: &S,
+        t: f64,
+        dt: f64,
+        y: &[f64],
+        reuse_first: bool,
+        stats: &mut StepStats,
+    ) -> Result<(), OdeError> {
         let n = self.n;
-        check_dim("y", n, y.len())?;
-        check_dim("system", n, sys.dim())?;
-        let mut stats = StepStats::default();
         self.newton.begin_step();
         let s = self.tableau.stages();
         for i in 0..s {
@@ -213,36 +258,194 @@ impl<S: OdeSystem + ?Sized> Stepper<S> for Dirk {
             let aii = self.tableau.a(i, i);
             let ki = &mut self.k[i * n..(i + 1) * n];
             if aii == 0.0 {
-                sys.rhs(tau, &self.psi, ki);
-                stats.rhs_evals += 1;
+                if !(reuse_first && i == 0) {
+                    sys.rhs(tau, &self.psi, ki);
+                    stats.rhs_evals += 1;
+                }
                 self.z.copy_from_slice(&self.psi);
                 continue;
             }
             let c = dt * aii;
             self.z.copy_from_slice(&self.psi);
             self.newton
-                .solve(sys, t, tau, c, &self.psi, &mut self.z, &mut stats)?;
+                .solve(sys, t, tau, c, &self.psi, &mut self.z, stats)?;
             for ((kv, zv), pv) in ki.iter_mut().zip(&self.z).zip(&self.psi) {
                 *kv = (zv - pv) / c;
             }
         }
+        Ok(())
+    }
+
+    /// y ← yₙ₊₁ from the stages: the last stage when stiffly accurate, else
+    /// yₙ + Δt Σ bᵢkᵢ.
+    fn combine(&self, dt: f64, y: &mut [f64]) {
         if self.stiffly_accurate {
             y.copy_from_slice(&self.z);
-        } else {
-            for (i, &b) in self.tableau.b().iter().enumerate() {
-                if b != 0.0 {
-                    let ki = &self.k[i * n..(i + 1) * n];
-                    for (yv, kv) in y.iter_mut().zip(ki) {
-                        *yv += dt * b * kv;
-                    }
+            return;
+        }
+        let n = self.n;
+        for (i, &b) in self.tableau.b().iter().enumerate() {
+            if b != 0.0 {
+                let ki = &self.k[i * n..(i + 1) * n];
+                for (yv, kv) in y.iter_mut().zip(ki) {
+                    *yv += dt * b * kv;
                 }
             }
         }
+    }
+}
+
+/// Newton tolerance of the adaptive form as a fraction of the error
+/// tolerance.
+const NEWTON_KAPPA: f64 = 0.01;
+
+/// A stage solve that failed at this Δt but may succeed at a smaller one
+/// (the adaptive form rejects the step), as opposed to a set-up error.
+fn retry_smaller(e: &OdeError) -> bool {
+    match e {
+        OdeError::NewtonDiverged { .. }
+        | OdeError::NewtonNotConverged { .. }
+        | OdeError::NonFinite { .. } => true,
+        OdeError::Linear { source, .. } => matches!(
+            source,
+            LinearError::Singular { .. }
+                | LinearError::NotSpd { .. }
+                | LinearError::NotConverged { .. }
+                | LinearError::Preconditioner { .. }
+        ),
+        _ => false,
+    }
+}
+
+impl<S: OdeSystem + ?Sized> Stepper<S> for Dirk {
+    fn step(&mut self, sys: &S, t: f64, dt: f64, y: &mut [f64]) -> Result<StepStats, OdeError> {
+        check_dt(dt)?;
+        let n = self.n;
+        check_dim("y", n, y.len())?;
+        check_dim("system", n, sys.dim())?;
+        let mut stats = StepStats::default();
+        self.k0_valid = false;
+        self.newton
+            .set_tolerances(self.newton_tol.0, self.newton_tol.1);
+        self.stages(sys, t, dt, y, false, &mut stats)?;
+        self.combine(dt, y);
         check_finite(t + dt, y)?;
         Ok(stats)
     }
 
     fn reset(&mut self) {
         self.newton.reset();
+        self.k0_valid = false;
+    }
+}
+
+/// The adaptive form of a DIRK tableau with embedded weights b̂ (`esdirk`):
+/// the error estimate is e = Δt Σ (bᵢ − b̂ᵢ) kᵢ, of order p̂ + 1, in the
+/// weighted RMS norm; the step continues with the order-p solution. A
+/// stage whose Newton iteration fails (or whose linear solve is singular)
+/// rejects the attempt, so the controller cuts Δt instead of the solve
+/// failing; J and the factorization are kept across attempts and steps by
+/// the modified Newton iteration. Dense output: cubic Hermite on
+/// (yₙ, k₁, yₙ₊₁, k_s), k₁ = f(tₙ, yₙ) of the explicit first stage and
+/// k_s ≈ f(tₙ₊₁, yₙ₊₁) the last stage's derivative (exact at Newton
+/// convergence for a stiffly accurate tableau). A tableau without b̂
+/// returns [`OdeError::Unsupported`] from `attempt`.
+impl<S: OdeSystem + ?Sized> AdaptiveStepper<S> for Dirk {
+    fn error_order(&self) -> u32 {
+        self.tableau.embedded().map_or(1, |(_, p)| p + 1)
+    }
+    fn dense_order(&self) -> u32 {
+        3
+    }
+    fn dim(&self) -> usize {
+        self.n
+    }
+
+    fn attempt(
+        &mut self,
+        sys: &S,
+        t: f64,
+        dt: f64,
+        y: &[f64],
+        y_new: &mut [f64],
+        tol: &Tolerances,
+    ) -> Result<Attempt, OdeError> {
+        if self.err_weights.is_empty() {
+            return Err(OdeError::Unsupported {
+                method: self.tableau.id().to_string(),
+                reason: "the tableau has no embedded weights for an error estimate".into(),
+            });
+        }
+        let n = self.n;
+        check_dt(dt)?;
+        check_dim("y", n, y.len())?;
+        check_dim("y_new", n, y_new.len())?;
+        check_dim("system", n, sys.dim())?;
+        check_dim("tolerances", n, tol.dim())?;
+        // Newton to a fraction κ of the error tolerance (Hairer & Wanner,
+        // *Solving ODEs II*, §IV.8): tighter only buys iterations the
+        // error estimate cannot see.
+        let (rt, at) = (0..n).fold((f64::INFINITY, f64::INFINITY), |(r, a), i| {
+            (r.min(tol.rtol(i)), a.min(tol.atol(i)))
+        });
+        let kappa = NEWTON_KAPPA;
+        self.newton
+            .set_tolerances((kappa * rt).max(1e-14), (kappa * at).max(1e-300));
+        let explicit_first = self.tableau.a(0, 0) == 0.0;
+        let reuse = explicit_first && self.k0_valid && t == self.t0 && y == self.y0.as_slice();
+        self.y0.copy_from_slice(y);
+        self.t0 = t;
+        self.h = dt;
+        self.k0_valid = false;
+        let mut stats = StepStats::default();
+        match self.stages(sys, t, dt, y, reuse, &mut stats) {
+            Ok(()) => {}
+            Err(e) if retry_smaller(&e) => {
+                // k₁ (explicit) is still f(t₀, y₀) for the retry.
+                self.k0_valid = explicit_first;
+                return Ok(Attempt {
+                    err: f64::INFINITY,
+                    stats,
+                });
+            }
+            Err(e) => return Err(e),
+        }
+        self.k0_valid = explicit_first;
+        let mut y1 = std::mem::take(&mut self.y1);
+        y1.copy_from_slice(y);
+        self.combine(dt, &mut y1);
+        self.err.fill(0.0);
+        for (i, &d) in self.err_weights.iter().enumerate() {
+            if d != 0.0 {
+                let ki = &self.k[i * n..(i + 1) * n];
+                for (e, kv) in self.err.iter_mut().zip(ki) {
+                    *e += dt * d * kv;
+                }
+            }
+        }
+        let err = tol.norm(&self.err, &self.y0, &y1);
+        y_new.copy_from_slice(&y1);
+        self.y1 = y1;
+        Ok(Attempt {
+            err: if err.is_finite() { err } else { f64::INFINITY },
+            stats,
+        })
+    }
+
+    fn accept(&mut self) {
+        // The next step starts elsewhere: k₁ must be evaluated anew.
+        self.k0_valid = false;
+    }
+
+    fn dense(&self, theta: f64, out: &mut [f64]) {
+        let n = self.n;
+        let s = self.tableau.stages();
+        let (k1, ks) = (&self.k[..n], &self.k[(s - 1) * n..s * n]);
+        hermite_cubic(theta, self.h, &self.y0, k1, &self.y1, ks, out);
+    }
+
+    fn reset(&mut self) {
+        self.newton.reset();
+        self.k0_valid = false;
     }
 }

@@ -100,6 +100,61 @@ pub fn sdirk3() -> (Tableau, StabilityProperties) {
     (t, A_AND_L)
 }
 
+/// ESDIRK4(3)6L\[2\]SA of Kennedy & Carpenter (*Additive Runge–Kutta schemes
+/// for convection–diffusion–reaction equations*, Appl. Numer. Math. 44
+/// (2003) 139–181), the implicit half of their ARK4(3)6L\[2\]SA pair (SUNDIALS
+/// `ARK436L2SA_DIRK_6_3_4`, the implicit part of Julia's `KenCarp4`): six
+/// stages, an explicit first stage, γ = ¼ on the rest of the diagonal,
+/// stiffly accurate (b = last row of A). Order 4 with an embedded order-3
+/// b̂; L-stable, the embedding A-stable. Both orders are verified against
+/// the order conditions here.
+pub fn esdirk436() -> (Tableau, StabilityProperties) {
+    let g = 0.25;
+    let b = vec![
+        82889.0 / 524892.0,
+        0.0,
+        15625.0 / 83664.0,
+        69875.0 / 102672.0,
+        -2260.0 / 8211.0,
+        g,
+    ];
+    let b_hat = vec![
+        4586570599.0 / 29645900160.0,
+        0.0,
+        178811875.0 / 945068544.0,
+        814220225.0 / 1159782912.0,
+        -3700637.0 / 11593932.0,
+        61727.0 / 225920.0,
+    ];
+    let a = vec![
+        vec![0.0; 6],
+        vec![g, g, 0.0, 0.0, 0.0, 0.0],
+        vec![8611.0 / 62500.0, -1743.0 / 31250.0, g, 0.0, 0.0, 0.0],
+        vec![
+            5012029.0 / 34652500.0,
+            -654441.0 / 2922500.0,
+            174375.0 / 388108.0,
+            g,
+            0.0,
+            0.0,
+        ],
+        vec![
+            15267082809.0 / 155376265600.0,
+            -71443401.0 / 120774400.0,
+            730878875.0 / 902184768.0,
+            2285395.0 / 8070912.0,
+            g,
+            0.0,
+        ],
+        b.clone(),
+    ];
+    let c = vec![0.0, 0.5, 83.0 / 250.0, 31.0 / 50.0, 17.0 / 20.0, 1.0];
+    let t = Tableau::new("esdirk", 4, a, b, c)
+        .and_then(|t| t.with_embedded(b_hat, 3))
+        .expect("published ESDIRK4(3)6L[2]SA coefficients satisfy their order conditions");
+    (t, A_AND_L)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -114,10 +169,16 @@ mod tests {
     #[test]
     fn l_stable_tableaus_vanish_at_infinity_and_trapezoid_tends_to_minus_one() {
         let far = Complex64::new(-1e12, 0.0);
-        for (t, p) in [backward_euler(), sdirk2(), sdirk3()] {
+        for (t, p) in [backward_euler(), sdirk2(), sdirk3(), esdirk436()] {
             assert!(p.l_stable);
             assert!(t.stability(far).unwrap().norm() < 1e-6, "{}", t.id());
         }
+        // ESDIRK: R(z) = O(1/z), the rate of an L-stable method whose R has
+        // numerator degree one below its denominator's.
+        let (t, _) = esdirk436();
+        let r3 = t.stability(Complex64::new(-1e3, 0.0)).unwrap().norm();
+        let r5 = t.stability(Complex64::new(-1e5, 0.0)).unwrap().norm();
+        assert!(r5 < 1e-3 && (r3 / r5 - 100.0).abs() < 5.0, "{r3:e} {r5:e}");
         // Moderate |z|: z bᵀ(I − zA)⁻¹𝟙 cancels against 1 in floating point.
         let z = Complex64::new(-1e6, 0.0);
         let r = trapezoidal().0.stability(z).unwrap();

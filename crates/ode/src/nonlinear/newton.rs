@@ -243,6 +243,14 @@ impl Newton {
         &self.params
     }
 
+    /// Set the convergence tolerances of the scaled increment (see
+    /// [`NewtonParams::rtol`]); an adaptive method ties them to its error
+    /// tolerance. Values are not re-validated: callers pass positive ones.
+    pub(crate) fn set_tolerances(&mut self, rtol: f64, atol: f64) {
+        self.params.rtol = rtol;
+        self.params.atol = atol;
+    }
+
     /// Name of the linear solver in use ("dense_lu", "sparse_lu", "cg").
     pub fn linear_solver_name(&self) -> &'static str {
         match self.params.linear {
