@@ -271,9 +271,9 @@ impl Dirk {
             }
             let c = dt * aii;
             // Predictor z = ψ + c·kᵢ₋₁: the previous stage's slope is a
-            // better guess of kᵢ than 0 (adaptive esdirk at rtol 1e-6: 25 %
-            // fewer Newton iterations on Robertson, 15 % on Van der Pol
-            // μ = 1000). Only where a failed
+            // better guess of kᵢ than 0 (adaptive esdirk at rtol 1e-6 with
+            // κ = 0.01: 25 % fewer Newton iterations on Robertson, 15 % on
+            // Van der Pol μ = 1000). Only where a failed
             // stage just cuts Δt: from Robertson's y₀ = (1, 0, 0) the
             // extrapolation can start a fixed step on the wrong side of
             // the rate law's root.
@@ -311,9 +311,11 @@ impl Dirk {
     }
 }
 
-/// Newton tolerance of the adaptive form as a fraction of the error
-/// tolerance.
-const NEWTON_KAPPA: f64 = 0.01;
+/// Newton tolerance of the adaptive form as a fraction κ of the error
+/// tolerance: the loose end of Hairer & Wanner's 0.01–0.1. Against κ = 0.01
+/// it saves 15–20 % of the evaluations (benches/stiff.rs: Robertson,
+/// Van der Pol μ = 1000) while the error stays below the tolerance.
+const NEWTON_KAPPA: f64 = 0.1;
 
 /// A stage solve that failed at this Δt but may succeed at a smaller one
 /// (the adaptive form rejects the step), as opposed to a set-up error.
