@@ -216,6 +216,26 @@ impl OdeError {
     pub fn linear(t: f64, source: LinearError) -> Self {
         OdeError::Linear { t, source }
     }
+
+    /// `true` for a failure of an implicit stage at this Δt that a smaller
+    /// Δt may avoid (Newton diverging or not converging, non-finite values,
+    /// a singular or non-SPD W, CG not converging): an adaptive method
+    /// rejects the step. Any other error is a set-up error that ends the solve.
+    pub(crate) fn may_pass_with_smaller_step(&self) -> bool {
+        match self {
+            OdeError::NewtonDiverged { .. }
+            | OdeError::NewtonNotConverged { .. }
+            | OdeError::NonFinite { .. } => true,
+            OdeError::Linear { source, .. } => matches!(
+                source,
+                LinearError::Singular { .. }
+                    | LinearError::NotSpd { .. }
+                    | LinearError::NotConverged { .. }
+                    | LinearError::Preconditioner { .. }
+            ),
+            _ => false,
+        }
+    }
 }
 
 /// Check a step size: finite and strictly positive.

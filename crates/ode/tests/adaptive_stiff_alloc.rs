@@ -10,7 +10,7 @@
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 
-use ode::adaptive::{Tolerances, TrBdf2};
+use ode::adaptive::{AdaptiveStepper, Tolerances, TrBdf2};
 use ode::problems::{Problem, Robertson, VanDerPol};
 use ode::solve::{Output, SolveOptions, solve_adaptive};
 use ode::{OdeSystem, Stepper};
@@ -85,24 +85,26 @@ fn fixed_steps_of_trbdf2_do_not_allocate() {
     }
 }
 
-#[test]
-fn adaptive_trbdf2_allocations_do_not_grow_with_the_step_count() {
+/// Allocations and attempted steps of one Robertson solve over [0, 40] at
+/// `rtol` (atol = 10⁻³ rtol), the stepper built beforehand.
+fn robertson_allocs<A: AdaptiveStepper<Robertson>>(mut m: A, rtol: f64) -> (u64, u64) {
     let p = Robertson;
     let y0 = p.y0();
     let opts = SolveOptions {
         output: Output::Final,
         ..Default::default()
     };
-    let run = |rtol: f64| {
-        let mut m = TrBdf2::new(3);
-        let tol = Tolerances::new(rtol, 1e-3 * rtol, 3).unwrap();
-        let before = allocs();
-        let s = solve_adaptive(&mut m, &p, 0.0, 40.0, &y0, &tol, &opts).unwrap();
-        let n = allocs() - before;
-        (n, s.stats.accepted + s.stats.rejected)
-    };
-    let (loose, n_loose) = run(1e-3);
-    let (tight, n_tight) = run(1e-8);
+    let tol = Tolerances::new(rtol, 1e-3 * rtol, 3).unwrap();
+    let before = allocs();
+    let s = solve_adaptive(&mut m, &p, 0.0, 40.0, &y0, &tol, &opts).unwrap();
+    let n = allocs() - before;
+    (n, s.stats.accepted + s.stats.rejected)
+}
+
+#[test]
+fn adaptive_trbdf2_allocations_do_not_grow_with_the_step_count() {
+    let (loose, n_loose) = robertson_allocs(TrBdf2::new(3), 1e-3);
+    let (tight, n_tight) = robertson_allocs(TrBdf2::new(3), 1e-8);
     // A second-order method: ~10^(5/3) ≈ 46 times more steps at 10⁵ times
     // the accuracy; ask for at least 4 times.
     assert!(n_tight > 4 * n_loose, "{n_tight} vs {n_loose} steps");
@@ -152,22 +154,8 @@ fn sparse_and_cg_trbdf2_steps_do_not_allocate() {
 
 #[test]
 fn adaptive_esdirk_allocations_do_not_grow_with_the_step_count() {
-    let p = Robertson;
-    let y0 = p.y0();
-    let opts = SolveOptions {
-        output: Output::Final,
-        ..Default::default()
-    };
-    let run = |rtol: f64| {
-        let mut m = ode::implicit::Dirk::esdirk(3);
-        let tol = Tolerances::new(rtol, 1e-3 * rtol, 3).unwrap();
-        let before = allocs();
-        let s = solve_adaptive(&mut m, &p, 0.0, 40.0, &y0, &tol, &opts).unwrap();
-        let n = allocs() - before;
-        (n, s.stats.accepted + s.stats.rejected)
-    };
-    let (loose, n_loose) = run(1e-3);
-    let (tight, n_tight) = run(1e-9);
+    let (loose, n_loose) = robertson_allocs(ode::implicit::Dirk::esdirk(3), 1e-3);
+    let (tight, n_tight) = robertson_allocs(ode::implicit::Dirk::esdirk(3), 1e-9);
     assert!(n_tight > 4 * n_loose, "{n_tight} vs {n_loose} steps");
     assert_eq!(loose, tight, "allocations grew with the step count");
 }

@@ -32,6 +32,26 @@ enum Dense {
     Dop853 { rows: Vec<Vec<(usize, f64)>> },
 }
 
+/// `self.f::<S, ST, N>(args)` for the stage count and dimension of `self`
+/// among the compiled instantiations (ST from the list, N = 1…6), `$miss`
+/// for any other pair: the fixed-size kernels are chosen once per call by
+/// one `match`.
+macro_rules! small_dispatch {
+    ($self:ident . $f:ident $args:tt for [$($st:literal),*] else $miss:expr) => {
+        match ($self.tableau.stages(), $self.n) {
+            $(
+                ($st, 1) => $self.$f::<S, $st, 1> $args,
+                ($st, 2) => $self.$f::<S, $st, 2> $args,
+                ($st, 3) => $self.$f::<S, $st, 3> $args,
+                ($st, 4) => $self.$f::<S, $st, 4> $args,
+                ($st, 5) => $self.$f::<S, $st, 5> $args,
+                ($st, 6) => $self.$f::<S, $st, 6> $args,
+            )*
+            _ => $miss,
+        }
+    };
+}
+
 /// An explicit embedded Runge–Kutta pair: `bs3`, `dopri5` or `dop853`.
 ///
 /// Stages kᵢ = f(tₙ + cᵢΔt, yₙ + Δt Σⱼ aᵢⱼkⱼ); the step
@@ -287,25 +307,10 @@ impl EmbeddedRk {
     /// if (s, n) has no instantiation; the generic path then runs.
     #[inline]
     fn fixed_kernel<S: OdeSystem + ?Sized>(&mut self, sys: &S, t: f64, dt: f64, y: &[f64]) -> bool {
-        macro_rules! dispatch {
-            ($($st:literal),*) => {
-                match (self.tableau.stages(), self.n) {
-                    $(
-                        ($st, 1) => self.kernel::<S, $st, 1>(sys, t, dt, y),
-                        ($st, 2) => self.kernel::<S, $st, 2>(sys, t, dt, y),
-                        ($st, 3) => self.kernel::<S, $st, 3>(sys, t, dt, y),
-                        ($st, 4) => self.kernel::<S, $st, 4>(sys, t, dt, y),
-                        ($st, 5) => self.kernel::<S, $st, 5>(sys, t, dt, y),
-                        ($st, 6) => self.kernel::<S, $st, 6>(sys, t, dt, y),
-                    )*
-                    _ => return false,
-                }
-            };
-        }
         if !self.fsal {
             return false;
         }
-        dispatch!(4, 7, 13);
+        small_dispatch!(self.kernel(sys, t, dt, y) for [4, 7, 13] else return false);
         true
     }
 
@@ -347,25 +352,12 @@ impl EmbeddedRk {
         y_new: &mut [f64],
         tol: &Tolerances,
     ) -> Option<(f64, u64)> {
-        macro_rules! dispatch {
-            ($($st:literal),*) => {
-                match (self.tableau.stages(), self.n) {
-                    $(
-                        ($st, 1) => self.fused::<S, $st, 1>(sys, t, dt, y, y_new, tol),
-                        ($st, 2) => self.fused::<S, $st, 2>(sys, t, dt, y, y_new, tol),
-                        ($st, 3) => self.fused::<S, $st, 3>(sys, t, dt, y, y_new, tol),
-                        ($st, 4) => self.fused::<S, $st, 4>(sys, t, dt, y, y_new, tol),
-                        ($st, 5) => self.fused::<S, $st, 5>(sys, t, dt, y, y_new, tol),
-                        ($st, 6) => self.fused::<S, $st, 6>(sys, t, dt, y, y_new, tol),
-                    )*
-                    _ => return None,
-                }
-            };
-        }
         if !self.fsal || self.err_weights.is_empty() {
             return None;
         }
-        Some(dispatch!(4, 7))
+        Some(small_dispatch!(
+            self.fused(sys, t, dt, y, y_new, tol) for [4, 7] else return None
+        ))
     }
 
     #[allow(clippy::too_many_arguments)]

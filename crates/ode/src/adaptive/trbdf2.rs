@@ -151,12 +151,13 @@ impl From<NewtonFailure> for Failure {
     }
 }
 
-/// A Jacobian that came out non-finite is a failed linearization at this
-/// Δt; any other error is a set-up error.
+/// A linearization that failed at this Δt (e.g. a non-finite J) rejects
+/// the attempt like a Newton failure; a set-up error ends the solve.
 fn classify(e: OdeError, newton: NewtonFailure) -> Failure {
-    match e {
-        OdeError::NonFinite { .. } => Failure::Newton(newton),
-        e => Failure::Fatal(e),
+    if e.may_pass_with_smaller_step() {
+        Failure::Newton(newton)
+    } else {
+        Failure::Fatal(e)
     }
 }
 

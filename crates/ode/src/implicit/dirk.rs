@@ -3,7 +3,6 @@
 use num_complex::Complex64;
 
 use super::tableaus;
-use crate::LinearError;
 use crate::adaptive::{AdaptiveStepper, Attempt, Tolerances, hermite_cubic};
 use crate::error::{check_dim, check_dt, check_finite};
 use crate::nonlinear::{LinearChoice, Newton, NewtonParams};
@@ -317,24 +316,6 @@ impl Dirk {
 /// Van der Pol μ = 1000) while the error stays below the tolerance.
 const NEWTON_KAPPA: f64 = 0.1;
 
-/// A stage solve that failed at this Δt but may succeed at a smaller one
-/// (the adaptive form rejects the step), as opposed to a set-up error.
-fn retry_smaller(e: &OdeError) -> bool {
-    match e {
-        OdeError::NewtonDiverged { .. }
-        | OdeError::NewtonNotConverged { .. }
-        | OdeError::NonFinite { .. } => true,
-        OdeError::Linear { source, .. } => matches!(
-            source,
-            LinearError::Singular { .. }
-                | LinearError::NotSpd { .. }
-                | LinearError::NotConverged { .. }
-                | LinearError::Preconditioner { .. }
-        ),
-        _ => false,
-    }
-}
-
 impl<S: OdeSystem + ?Sized> Stepper<S> for Dirk {
     fn step(&mut self, sys: &S, t: f64, dt: f64, y: &mut [f64]) -> Result<StepStats, OdeError> {
         check_dt(dt)?;
@@ -418,7 +399,7 @@ impl<S: OdeSystem + ?Sized> AdaptiveStepper<S> for Dirk {
         let mut stats = StepStats::default();
         match self.stages(sys, t, dt, y, reuse, true, &mut stats) {
             Ok(()) => {}
-            Err(e) if retry_smaller(&e) => {
+            Err(e) if e.may_pass_with_smaller_step() => {
                 // k₁ (explicit) is still f(t₀, y₀) for the retry.
                 self.k0_valid = explicit_first;
                 return Ok(Attempt {
