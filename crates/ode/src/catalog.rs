@@ -1,84 +1,35 @@
-//! The method catalog: every method by id, so studies iterate it instead of
-//! naming methods (adding a method here, or registering one at run time,
-//! makes it appear in every study).
+//! The method catalog: every method by id with its metadata, so studies,
+//! tests and the CLI iterate it instead of naming methods (adding a method
+//! here, or registering one at run time, makes it appear in every study).
+//!
+//! The catalog is assembled from the families' own lists
+//! (`explicit::catalog_entries`, `adaptive::catalog_entries`,
+//! `implicit::catalog_entries`); a family exports its entries and never
+//! imports the catalog. Adding a family is one line in
+//! [`Catalog::standard`]; adding a method to a family is one line in its
+//! list (see [`Entry`] for the forms).
 
-use std::sync::Arc;
+use std::sync::{Arc, OnceLock};
+
+pub use crate::entry::{AdaptiveBuilder, Entry, Family, FirstOrderBuilder, FitWindow, MethodInfo};
 
 use crate::OdeError;
-use crate::explicit::{ExplicitRk, SspRk2, SspRk3};
 use crate::stepper::DynStepper;
 use crate::tableau::Tableau;
 
-/// The family a method belongs to; studies pick what they can run.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
-#[non_exhaustive]
-pub enum Family {
-    /// Explicit one-step method for y' = f(t, y).
-    Explicit,
-    /// Implicit one-step method for y' = f(t, y).
-    Implicit,
-    /// Method with an embedded error estimate and dense output: it runs
-    /// fixed-step through [`Catalog::build`] and adaptively through
-    /// [`Catalog::build_adaptive`].
-    Adaptive,
-}
-
-/// Builds an adaptive stepper for a given dimension.
-pub type AdaptiveBuilder =
-    Arc<dyn Fn(usize) -> Result<crate::adaptive::DynAdaptive, OdeError> + Send + Sync>;
-
-/// One adaptive catalog entry.
-#[derive(Clone)]
-pub struct AdaptiveEntry {
-    /// Stable id (the same id as its fixed-step entry).
-    pub id: String,
-    /// Constructor for a system of the given dimension.
-    pub build: AdaptiveBuilder,
-}
-
-impl std::fmt::Debug for AdaptiveEntry {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.debug_struct("AdaptiveEntry")
-            .field("id", &self.id)
-            .finish()
-    }
-}
-
-/// Builds a first-order stepper for a given dimension.
-pub type FirstOrderBuilder = Arc<dyn Fn(usize) -> Result<DynStepper, OdeError> + Send + Sync>;
-
-/// One catalog entry.
-#[derive(Clone)]
-pub struct Entry {
-    /// Stable id.
-    pub id: String,
-    /// Family.
-    pub family: Family,
-    /// Constructor for a system of the given dimension.
-    pub build: FirstOrderBuilder,
-}
-
-impl std::fmt::Debug for Entry {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.debug_struct("Entry")
-            .field("id", &self.id)
-            .field("family", &self.family)
-            .finish()
-    }
-}
-
-/// The list of methods studies run.
+/// The list of methods studies run, by id.
 ///
 /// ```
 /// let cat = ode::Catalog::standard();
 /// let rk4 = cat.build("rk4", 2).unwrap();
 /// assert_eq!(rk4.order(), 4);
 /// assert!(cat.ids().any(|id| id == "forward_euler"));
+/// // Metadata without building anything:
+/// assert_eq!(cat.info("dopri5").unwrap().dense_order, Some(4));
 /// ```
 #[derive(Debug, Clone, Default)]
 pub struct Catalog {
     entries: Vec<Entry>,
-    adaptive: Vec<AdaptiveEntry>,
 }
 
 impl Catalog {
@@ -87,51 +38,171 @@ impl Catalog {
         Catalog::default()
     }
 
-    /// Every method the crate ships.
+    /// Every method the crate ships: the fixed-step-only methods first
+    /// (explicit, then implicit), then the adaptive ones, each group in its
+    /// families' order.
     pub fn standard() -> Self {
-        let mut c = Catalog::empty();
-        c.register("forward_euler", Family::Explicit, |n| {
-            Ok(Box::new(ExplicitRk::forward_euler(n)))
-        });
-        c.register("ssp_rk2", Family::Explicit, |n| {
-            Ok(Box::new(SspRk2::new(n)))
-        });
-        c.register("ssp_rk3", Family::Explicit, |n| {
-            Ok(Box::new(SspRk3::new(n)))
-        });
-        c.register("rk4", Family::Explicit, |n| {
-            Ok(Box::new(ExplicitRk::rk4(n)))
-        });
-        crate::implicit::register(&mut c);
-        crate::adaptive::register(&mut c);
-        c
+        let mut all = crate::explicit::catalog_entries();
+        all.extend(crate::adaptive::catalog_entries());
+        all.extend(crate::implicit::catalog_entries());
+        let (mut entries, adaptive): (Vec<Entry>, Vec<Entry>) =
+            all.into_iter().partition(|e| !e.is_adaptive());
+        entries.extend(adaptive);
+        Catalog { entries }
     }
 
-    /// Register an adaptive method under `id` (replacing one of the same id).
+    /// The standard catalog, built once per process: what [`crate::solve()`]
+    /// looks ids up in.
+    pub fn global() -> &'static Catalog {
+        static C: OnceLock<Catalog> = OnceLock::new();
+        C.get_or_init(Catalog::standard)
+    }
+
+    /// Add an entry, replacing one of the same id.
+    pub fn add(&mut self, entry: Entry) {
+        self.entries.retain(|e| e.id != entry.id);
+        self.entries.push(entry);
+    }
+
+    /// Register a first-order method under `id` (replacing one of the same
+    /// id); its metadata is read off an instance built for dimension 1.
+    pub fn register(
+        &mut self,
+        id: &str,
+        family: Family,
+        build: impl Fn(usize) -> Result<DynStepper, OdeError> + Send + Sync + 'static,
+    ) {
+        let info = match build(1) {
+            Ok(probe) => MethodInfo {
+                family,
+                ..MethodInfo::of(probe.as_ref())
+            },
+            Err(_) => MethodInfo {
+                family,
+                order: 0,
+                embedded_order: None,
+                dense_order: None,
+                a_stable: false,
+                l_stable: false,
+                implicit: family == Family::Implicit,
+                multistep: false,
+                adaptive: false,
+                fixed_step: true,
+                fit_window: FitWindow::DEFAULT,
+            },
+        };
+        self.add(Entry::from_builders(id, info, Arc::new(build), None));
+    }
+
+    /// Register an adaptive method under `id`: it becomes the adaptive form
+    /// of the entry `id` if there is one, else a new entry that runs only
+    /// with [`crate::Scheme::Adaptive`] (its fixed-step builder is
+    /// [`OdeError::Unsupported`], and `info.fixed_step` is `false`).
     pub fn register_adaptive(
         &mut self,
         id: &str,
-        build: impl Fn(usize) -> Result<crate::adaptive::DynAdaptive, OdeError> + Send + Sync + 'static,
+        build: impl Fn(usize) -> Result<crate::adaptive::DynAdaptive, OdeError>
+        + Send
+        + Sync
+        + 'static,
     ) {
-        self.adaptive.retain(|e| e.id != id);
-        self.adaptive.push(AdaptiveEntry {
-            id: id.to_string(),
-            build: Arc::new(build),
+        let probe = build(1).ok();
+        let adaptive: AdaptiveBuilder = Arc::new(build);
+        if let Some(e) = self.entries.iter_mut().find(|e| e.id == id) {
+            e.adaptive = Some(adaptive);
+            e.kind = crate::entry::Kind::Boxed;
+            e.info.adaptive = true;
+            if let Some(p) = probe {
+                let a = MethodInfo::of_adaptive(p.as_ref());
+                e.info.embedded_order = a.embedded_order;
+                e.info.dense_order = a.dense_order;
+            }
+            return;
+        }
+        let info = match &probe {
+            Some(p) => MethodInfo {
+                fixed_step: false,
+                ..MethodInfo::of_adaptive(p.as_ref())
+            },
+            None => MethodInfo {
+                family: Family::Adaptive,
+                order: 0,
+                embedded_order: None,
+                dense_order: None,
+                a_stable: false,
+                l_stable: false,
+                implicit: false,
+                multistep: false,
+                adaptive: true,
+                fixed_step: false,
+                fit_window: FitWindow::DEFAULT,
+            },
+        };
+        let owned = id.to_string();
+        let fixed: FirstOrderBuilder = Arc::new(move |_| {
+            Err(OdeError::Unsupported {
+                method: owned.clone(),
+                reason: "registered only as an adaptive method; use Scheme::Adaptive".into(),
+            })
         });
+        self.add(Entry::from_builders(id, info, fixed, Some(adaptive)));
     }
 
-    /// All adaptive entries in registration order.
-    pub fn adaptive_entries(&self) -> &[AdaptiveEntry] {
-        &self.adaptive
+    /// Register an explicit tableau method; its id is the tableau's. A
+    /// tableau with embedded weights b̂ becomes an adaptive pair (cubic
+    /// Hermite dense output) that runs fixed-step and adaptively, and so
+    /// appears in every study.
+    pub fn register_tableau(&mut self, tableau: Tableau) -> Result<(), OdeError> {
+        self.add(Entry::tableau(tableau)?);
+        Ok(())
+    }
+
+    /// All entries in registration order.
+    pub fn entries(&self) -> &[Entry] {
+        &self.entries
+    }
+
+    /// The entries that run with error control.
+    pub fn adaptive_entries(&self) -> impl Iterator<Item = &Entry> {
+        self.entries.iter().filter(|e| e.is_adaptive())
+    }
+
+    /// The entry `id`.
+    pub fn entry(&self, id: &str) -> Option<&Entry> {
+        self.entries.iter().find(|e| e.id == id)
+    }
+
+    /// The metadata of `id`.
+    pub fn info(&self, id: &str) -> Option<MethodInfo> {
+        self.entry(id).map(|e| e.info)
+    }
+
+    /// Keep only the entries for which `keep` is `true`.
+    pub fn retain(&mut self, keep: impl FnMut(&Entry) -> bool) {
+        self.entries.retain(keep);
+    }
+
+    /// All ids in registration order.
+    pub fn ids(&self) -> impl Iterator<Item = &str> {
+        self.entries.iter().map(|e| e.id.as_str())
     }
 
     /// `true` if `id` can run with error control.
     pub fn is_adaptive(&self, id: &str) -> bool {
-        self.adaptive.iter().any(|e| e.id == id)
+        self.entry(id).is_some_and(|e| e.is_adaptive())
+    }
+
+    /// Build the fixed-step form of method `id` for dimension `n`.
+    pub fn build(&self, id: &str, n: usize) -> Result<DynStepper, OdeError> {
+        let e = self
+            .entry(id)
+            .ok_or_else(|| OdeError::UnknownMethod { id: id.to_string() })?;
+        (e.build)(n)
     }
 
     /// Build the adaptive method `id` for dimension `n`;
-    /// [`OdeError::UnknownMethod`] if no adaptive method has this id.
+    /// [`OdeError::UnknownMethod`] if no method has this id,
+    /// [`OdeError::Unsupported`] if it has no error estimate.
     ///
     /// ```
     /// let cat = ode::Catalog::standard();
@@ -144,56 +215,20 @@ impl Catalog {
         n: usize,
     ) -> Result<crate::adaptive::DynAdaptive, OdeError> {
         let e = self
-            .adaptive
-            .iter()
-            .find(|e| e.id == id)
+            .entry(id)
             .ok_or_else(|| OdeError::UnknownMethod { id: id.to_string() })?;
-        (e.build)(n)
+        match &e.adaptive {
+            Some(b) => b(n),
+            None => Err(not_adaptive(id)),
+        }
     }
+}
 
-    /// Register a first-order method under `id` (replacing one of the same id).
-    pub fn register(
-        &mut self,
-        id: &str,
-        family: Family,
-        build: impl Fn(usize) -> Result<DynStepper, OdeError> + Send + Sync + 'static,
-    ) {
-        self.entries.retain(|e| e.id != id);
-        self.entries.push(Entry {
-            id: id.to_string(),
-            family,
-            build: Arc::new(build),
-        });
-    }
-
-    /// Register an explicit tableau method; its id is the tableau's.
-    pub fn register_tableau(&mut self, tableau: Tableau) -> Result<(), OdeError> {
-        // Validate explicitness now, not at first use.
-        ExplicitRk::new(tableau.clone(), 1)?;
-        let id = tableau.id().to_string();
-        self.register(&id, Family::Explicit, move |n| {
-            Ok(Box::new(ExplicitRk::new(tableau.clone(), n)?))
-        });
-        Ok(())
-    }
-
-    /// All entries in registration order.
-    pub fn entries(&self) -> &[Entry] {
-        &self.entries
-    }
-
-    /// All ids in registration order.
-    pub fn ids(&self) -> impl Iterator<Item = &str> {
-        self.entries.iter().map(|e| e.id.as_str())
-    }
-
-    /// Build the method `id` for dimension `n`.
-    pub fn build(&self, id: &str, n: usize) -> Result<DynStepper, OdeError> {
-        let e = self
-            .entries
-            .iter()
-            .find(|e| e.id == id)
-            .ok_or_else(|| OdeError::UnknownMethod { id: id.to_string() })?;
-        (e.build)(n)
+/// The error for [`crate::Scheme::Adaptive`] with a method that has no
+/// error estimate.
+pub(crate) fn not_adaptive(id: &str) -> OdeError {
+    OdeError::Unsupported {
+        method: id.to_string(),
+        reason: "it has no embedded error estimate; use Scheme::Fixed".into(),
     }
 }

@@ -209,6 +209,30 @@ pub enum OdeError {
         /// The id asked for.
         id: String,
     },
+    /// An event function returned NaN.
+    #[error("event function {index} returned {value} at t = {t}")]
+    EventNotFinite {
+        /// Index of the event in the options' list.
+        index: usize,
+        /// Time at which it was evaluated.
+        t: f64,
+        /// The value it returned.
+        value: f64,
+    },
+    /// The solution was asked for its dense output, which the solve did
+    /// not keep.
+    #[error("the solve kept no dense output: set SolveOptions::dense to true")]
+    NoDenseOutput,
+    /// A time outside the interval a solution covers.
+    #[error("t = {t} is outside the solution's interval [{t0}, {t_end}]")]
+    TimeOutOfRange {
+        /// The time asked for.
+        t: f64,
+        /// Start of the solution.
+        t0: f64,
+        /// End of the solution.
+        t_end: f64,
+    },
 }
 
 impl OdeError {

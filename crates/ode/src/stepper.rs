@@ -86,10 +86,39 @@ pub trait Stepper<S: OdeSystem + ?Sized>: Method {
     /// solver errors for implicit methods.
     fn step(&mut self, sys: &S, t: f64, dt: f64, y: &mut [f64]) -> Result<StepStats, OdeError>;
 
+    /// Advance from (t, `y`) to t + dt writing the new state into `y_new`
+    /// and leaving `y` as it was. The drivers of [`crate::solve()`] own two
+    /// state buffers and alternate them, so a failed step leaves the last
+    /// good state intact, and a method whose stage update is an axpy
+    /// (forward Euler, RK4, the SSP forms) writes it in the pass that
+    /// evaluates f ([`OdeSystem::rhs_axpy`]). Bitwise the result of
+    /// [`step`](Self::step); the default copies `y` into `y_new` and steps
+    /// there.
+    fn step_into(
+        &mut self,
+        sys: &S,
+        t: f64,
+        dt: f64,
+        y: &[f64],
+        y_new: &mut [f64],
+    ) -> Result<StepStats, OdeError> {
+        if y_new.len() != y.len() {
+            return Err(OdeError::DimensionMismatch {
+                what: "y_new",
+                expected: y.len(),
+                found: y_new.len(),
+            });
+        }
+        y_new.copy_from_slice(y);
+        self.step(sys, t, dt, y_new)
+    }
+
     /// Forget anything carried between steps (FSAL values, kept
     /// factorizations). Called by drivers before a new solve.
     fn reset(&mut self) {}
 }
 
 /// A boxed stepper over any first-order system, as the catalog returns it.
-pub type DynStepper = Box<dyn Stepper<dyn OdeSystem>>;
+/// It accepts systems of any lifetime (a system borrowing local data runs
+/// through it like an owned one).
+pub type DynStepper = Box<dyn for<'a> Stepper<dyn OdeSystem + 'a>>;

@@ -64,6 +64,55 @@ pub trait OdeSystem {
     fn is_linear(&self) -> bool {
         false
     }
+
+    /// Write `base + a·f(t, x)` into `out` and, if `dydt` is given, f(t, x)
+    /// into `dydt`: the stage update of an explicit method (forward Euler's
+    /// yₙ₊₁ = yₙ + Δt f(tₙ, yₙ); RK4's Yᵢ₊₁ = yₙ + Δt aᵢ₊₁,ᵢ kᵢ) in the
+    /// pass that evaluates f.
+    ///
+    /// The default calls [`rhs`](Self::rhs) and then the axpy, two passes
+    /// over memory. A system whose f is a cheap stencil over a large state
+    /// overrides it to do both in one loop, which on a memory-bound state
+    /// saves a third of the traffic of a step. An override must give the
+    /// default's bits: compute each fᵢ exactly as `rhs` does, then
+    /// `base[i] + a * fᵢ` (see `Heat1d` in [`crate::problems`]).
+    ///
+    /// ```
+    /// use ode::OdeSystem;
+    /// struct Decay;
+    /// impl OdeSystem for Decay {
+    ///     fn dim(&self) -> usize { 1 }
+    ///     fn rhs(&self, _t: f64, y: &[f64], d: &mut [f64]) { d[0] = -y[0]; }
+    /// }
+    /// let (mut out, mut f) = ([0.0], [0.0]);
+    /// Decay.rhs_axpy(0.0, &[2.0], &[1.0], 0.5, &mut out, Some(&mut f));
+    /// assert_eq!((out[0], f[0]), (1.0 + 0.5 * -2.0, -2.0));
+    /// ```
+    #[inline]
+    fn rhs_axpy(
+        &self,
+        t: f64,
+        x: &[f64],
+        base: &[f64],
+        a: f64,
+        out: &mut [f64],
+        dydt: Option<&mut [f64]>,
+    ) {
+        match dydt {
+            Some(d) => {
+                self.rhs(t, x, d);
+                for ((o, b), f) in out.iter_mut().zip(base).zip(d.iter()) {
+                    *o = b + a * f;
+                }
+            }
+            None => {
+                self.rhs(t, x, out);
+                for (o, b) in out.iter_mut().zip(base) {
+                    *o = b + a * *o;
+                }
+            }
+        }
+    }
 }
 
 impl<S: OdeSystem + ?Sized> OdeSystem for &S {
@@ -87,6 +136,18 @@ impl<S: OdeSystem + ?Sized> OdeSystem for &S {
     }
     fn is_linear(&self) -> bool {
         (**self).is_linear()
+    }
+    #[inline]
+    fn rhs_axpy(
+        &self,
+        t: f64,
+        x: &[f64],
+        base: &[f64],
+        a: f64,
+        out: &mut [f64],
+        dydt: Option<&mut [f64]>,
+    ) {
+        (**self).rhs_axpy(t, x, base, a, out, dydt)
     }
 }
 
@@ -171,5 +232,124 @@ impl<S: OdeSystem> OdeSystem for Counted<S> {
     }
     fn is_linear(&self) -> bool {
         self.inner.is_linear()
+    }
+    fn rhs_axpy(
+        &self,
+        t: f64,
+        x: &[f64],
+        base: &[f64],
+        a: f64,
+        out: &mut [f64],
+        dydt: Option<&mut [f64]>,
+    ) {
+        self.rhs.set(self.rhs.get() + 1);
+        self.inner.rhs_axpy(t, x, base, a, out, dydt)
+    }
+}
+
+/// A system from closures, built by [`from_fn`]: no struct and no trait
+/// impl needed for a quick problem, and the closures may borrow local
+/// parameters or a mesh.
+#[derive(Clone, Copy)]
+pub struct FnSystem<F, J = NoJacobian> {
+    n: usize,
+    f: F,
+    jac: J,
+}
+
+impl<F, J> std::fmt::Debug for FnSystem<F, J> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("FnSystem").field("dim", &self.n).finish()
+    }
+}
+
+/// The Jacobian slot of an [`FnSystem`] without one: implicit methods use
+/// finite differences.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct NoJacobian;
+
+/// y' = f(t, y) of dimension `n` from a closure `f(t, y, dydt)` that writes
+/// f(t, y) into `dydt`.
+///
+/// ```
+/// // The SIR epidemic model with β = 0.3, γ = 0.1, borrowed from the caller.
+/// let (beta, gamma) = (0.3, 0.1);
+/// let sir = ode::from_fn(3, |_t, y: &[f64], d: &mut [f64]| {
+///     let infection = beta * y[0] * y[1];
+///     d[0] = -infection;
+///     d[1] = infection - gamma * y[1];
+///     d[2] = gamma * y[1];
+/// });
+/// use ode::OdeSystem;
+/// let mut d = [0.0; 3];
+/// sir.rhs(0.0, &[0.99, 0.01, 0.0], &mut d);
+/// assert!((d.iter().sum::<f64>()).abs() < 1e-18); // S + I + R is conserved
+/// ```
+pub fn from_fn<F>(n: usize, f: F) -> FnSystem<F>
+where
+    F: Fn(f64, &[f64], &mut [f64]),
+{
+    FnSystem {
+        n,
+        f,
+        jac: NoJacobian,
+    }
+}
+
+impl<F> FnSystem<F, NoJacobian> {
+    /// Add an analytic Jacobian `jac(t, y, J)` writing ∂f/∂y column-major
+    /// (`J[i + j * n] = ∂fᵢ/∂yⱼ`, J zeroed before each call), which implicit
+    /// methods use instead of finite differences.
+    ///
+    /// ```
+    /// use ode::OdeSystem;
+    /// let k = 2.0;
+    /// let sys = ode::from_fn(1, |_t, y: &[f64], d: &mut [f64]| d[0] = -k * y[0])
+    ///     .with_jacobian(|_t, _y: &[f64], j: &mut [f64]| j[0] = -k);
+    /// let mut j = [0.0];
+    /// assert!(sys.jacobian(0.0, &[1.0], &mut j));
+    /// assert_eq!(j[0], -2.0);
+    /// ```
+    pub fn with_jacobian<J>(self, jac: J) -> FnSystem<F, J>
+    where
+        J: Fn(f64, &[f64], &mut [f64]),
+    {
+        FnSystem {
+            n: self.n,
+            f: self.f,
+            jac,
+        }
+    }
+}
+
+impl<F> OdeSystem for FnSystem<F, NoJacobian>
+where
+    F: Fn(f64, &[f64], &mut [f64]),
+{
+    fn dim(&self) -> usize {
+        self.n
+    }
+    #[inline]
+    fn rhs(&self, t: f64, y: &[f64], dydt: &mut [f64]) {
+        (self.f)(t, y, dydt)
+    }
+}
+
+impl<F, J> OdeSystem for FnSystem<F, J>
+where
+    F: Fn(f64, &[f64], &mut [f64]),
+    J: Fn(f64, &[f64], &mut [f64]),
+{
+    fn dim(&self) -> usize {
+        self.n
+    }
+    #[inline]
+    fn rhs(&self, t: f64, y: &[f64], dydt: &mut [f64]) {
+        (self.f)(t, y, dydt)
+    }
+    fn jacobian(&self, t: f64, y: &[f64], jac: &mut [f64]) -> bool {
+        jac.fill(0.0);
+        (self.jac)(t, y, jac);
+        true
     }
 }

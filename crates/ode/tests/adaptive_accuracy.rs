@@ -4,7 +4,7 @@
 use ode::adaptive::{AdaptiveStepper, EmbeddedRk, Tolerances};
 use ode::fit::loglog_slope as slope;
 use ode::problems::{HarmonicOscillator, Kepler, Problem};
-use ode::solve::{Output, Scheme, SolveOptions, solve, solve_adaptive};
+use ode::solve::{Ivp, Output, Scheme, SolveOptions, solve_adaptive};
 use ode::{Catalog, Counted, OdeError, OdeSystem};
 
 fn max_abs_err(p: &dyn Problem, t: f64, y: &[f64]) -> f64 {
@@ -30,16 +30,7 @@ fn errors(id: &str) -> Vec<f64> {
                 output: Output::Final,
                 ..Default::default()
             };
-            let s = solve(
-                &cat,
-                id,
-                &Scheme::adaptive(tol, tol),
-                &p,
-                0.0,
-                t1,
-                &p.y0(),
-                &opts,
-            )
+            let s = cat.solve(&Ivp::new(&p, (0.0, t1), &p.y0()), id, Scheme::adaptive(tol, tol), &opts)
             .unwrap();
             max_abs_err(&p, t1, &s.y_end)
         })
@@ -72,16 +63,7 @@ fn higher_order_is_cheaper_at_tight_tolerance() {
     let cat = Catalog::standard();
     let p = Kepler::new(0.5);
     let evals = |id| {
-        let s = solve(
-            &cat,
-            id,
-            &Scheme::adaptive(1e-10, 1e-10),
-            &p,
-            0.0,
-            std::f64::consts::TAU,
-            &p.y0(),
-            &SolveOptions::default(),
-        )
+        let s = cat.solve(&Ivp::new(&p, (0.0, std::f64::consts::TAU), &p.y0()), id, Scheme::adaptive(1e-10, 1e-10), &SolveOptions::default())
         .unwrap();
         s.stats.work.rhs_evals
     };
@@ -140,15 +122,7 @@ fn fsal_saves_one_evaluation_per_step() {
             _ => EmbeddedRk::dop853(4),
         };
         let tol = Tolerances::new(1e-7, 1e-7, 4).unwrap();
-        let s = solve_adaptive(
-            &mut m,
-            &counted,
-            0.0,
-            6.0,
-            &p.y0(),
-            &tol,
-            &SolveOptions::default(),
-        )
+        let s = solve_adaptive(&mut m, &Ivp::new(&counted, (0.0, 6.0), &p.y0()), &tol, &SolveOptions::default())
         .unwrap();
         let steps = s.stats.accepted + s.stats.rejected;
         assert_eq!(
@@ -178,7 +152,8 @@ fn each_bad_option_returns_its_error() {
     let p = Kepler::new(0.5);
     let y0 = p.y0();
     let run = |scheme: &Scheme, opts: &SolveOptions<'_>| {
-        solve(&cat, "dopri5", scheme, &p, 0.0, 1.0, &y0, opts)
+        cat.solve(&Ivp::new(&p, (0.0, 1.0), &y0), "dopri5", scheme.clone(), opts)
+            .map_err(|e| e.error)
     };
     let d = SolveOptions::default();
     let opt_name = |r: Result<_, OdeError>| match r {
@@ -248,55 +223,40 @@ fn each_bad_option_returns_its_error() {
         "safety"
     );
     assert!(matches!(
-        solve(&cat, "dopri5", &ok, &p, 1.0, 0.0, &y0, &d),
+        cat.solve(&Ivp::new(&p, (1.0, 0.0), &y0), "dopri5", ok.clone(), &d).map_err(|e| e.error),
         Err(OdeError::InvalidInterval { .. })
     ));
     assert!(matches!(
-        solve(&cat, "dopri5", &ok, &p, 0.0, 1.0, &y0[..3], &d),
+        cat.solve(&Ivp::new(&p, (0.0, 1.0), &y0[..3]), "dopri5", ok.clone(), &d).map_err(|e| e.error),
         Err(OdeError::DimensionMismatch { .. })
     ));
     assert!(matches!(
-        solve(
-            &cat,
-            "dopri5",
-            &ok,
-            &p,
-            0.0,
-            1.0,
-            &[f64::NAN, 0.0, 0.0, 1.0],
-            &d
-        ),
+        cat.solve(&Ivp::new(&p, (0.0, 1.0), &[f64::NAN, 0.0, 0.0, 1.0]), "dopri5", ok.clone(), &d).map_err(|e| e.error),
         Err(OdeError::NonFinite { .. })
     ));
     assert!(matches!(
-        solve(&cat, "rk4", &ok, &p, 0.0, 1.0, &y0, &d),
+        cat.solve(&Ivp::new(&p, (0.0, 1.0), &y0), "rk4", ok.clone(), &d).map_err(|e| e.error),
         Err(OdeError::Unsupported { .. })
     ));
     assert!(matches!(
-        solve(&cat, "nope", &ok, &p, 0.0, 1.0, &y0, &d),
+        cat.solve(&Ivp::new(&p, (0.0, 1.0), &y0), "nope", ok.clone(), &d).map_err(|e| e.error),
         Err(OdeError::UnknownMethod { .. })
     ));
     assert!(matches!(
-        solve(&cat, "rk4", &Scheme::fixed(0.0), &p, 0.0, 1.0, &y0, &d),
+        cat.solve(&Ivp::new(&p, (0.0, 1.0), &y0), "rk4", Scheme::fixed(0.0), &d).map_err(|e| e.error),
         Err(OdeError::InvalidStep { .. })
     ));
     // The step budget.
     let tight = Scheme::adaptive(1e-10, 1e-10);
     assert!(matches!(
-        solve(
-            &cat,
-            "dopri5",
-            &tight,
-            &p,
-            0.0,
-            1.0,
-            &y0,
-            &with(|o| o.max_steps = 5)
-        ),
+        cat.solve(&Ivp::new(&p, (0.0, 1.0), &y0), "dopri5", tight.clone(), &with(|o| o.max_steps = 5)).map_err(|e| e.error),
         Err(OdeError::TooManySteps { max_steps: 5, .. })
     ));
     // Step-size collapse at a blow-up, reported with where it happened.
-    match solve(&cat, "dopri5", &ok, &Blowup, 0.0, 2.0, &[1.0], &d) {
+    match cat
+        .solve(&Ivp::new(&Blowup, (0.0, 2.0), &[1.0]), "dopri5", ok.clone(), &d)
+        .map_err(|e| e.error)
+    {
         Err(OdeError::StepSizeUnderflow { t, dt }) => {
             assert!((t - 1.0).abs() < 1e-3 && dt < 1e-13, "t = {t}, dt = {dt:e}");
         }
@@ -329,7 +289,7 @@ fn fixed_step_orders_of_the_adaptive_ids() {
                     output: Output::Final,
                     ..Default::default()
                 };
-                let s = solve(&cat, id, &Scheme::fixed(dt), &p, 0.0, t1, &p.y0(), &opts).unwrap();
+                let s = cat.solve(&Ivp::new(&p, (0.0, t1), &p.y0()), id, Scheme::fixed(dt), &opts).unwrap();
                 max_abs_err(&p, t1, &s.y_end)
             })
             .collect();
@@ -360,16 +320,7 @@ fn trbdf2_error_follows_tolerance_to_the_two_thirds() {
                 output: Output::Final,
                 ..Default::default()
             };
-            let s = solve(
-                &cat,
-                "trbdf2",
-                &Scheme::adaptive(tol, tol),
-                &p,
-                0.0,
-                t1,
-                &p.y0(),
-                &opts,
-            )
+            let s = cat.solve(&Ivp::new(&p, (0.0, t1), &p.y0()), "trbdf2", Scheme::adaptive(tol, tol), &opts)
             .unwrap();
             max_abs_err(&p, t1, &s.y_end)
         })

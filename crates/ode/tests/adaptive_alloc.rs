@@ -8,7 +8,7 @@ mod counting_alloc;
 use counting_alloc::allocs;
 use ode::adaptive::{EmbeddedRk, Event, Tolerances};
 use ode::problems::{Kepler, Problem};
-use ode::solve::{Output, SolveOptions, solve_adaptive};
+use ode::solve::{Ivp, Output, SolveOptions, solve_adaptive};
 
 #[global_allocator]
 static GLOBAL: counting_alloc::Counting = counting_alloc::Counting;
@@ -19,7 +19,7 @@ fn allocs_of(m: &mut EmbeddedRk, tol: f64, opts: &SolveOptions<'_>) -> (u64, u64
     let y0 = p.y0();
     let tol = Tolerances::new(tol, tol, 4).unwrap();
     let before = allocs();
-    let s = solve_adaptive(m, &p, 0.0, 20.0, &y0, &tol, opts);
+    let s = solve_adaptive(m, &Ivp::new(&p, (0.0, 20.0), &y0), &tol, opts);
     let after = allocs();
     let s = s.unwrap();
     (after - before, s.stats.accepted + s.stats.rejected)

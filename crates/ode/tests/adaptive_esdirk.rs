@@ -8,7 +8,7 @@ use ode::adaptive::{AdaptiveStepper, Tolerances};
 use ode::fit::loglog_slope;
 use ode::implicit::Dirk;
 use ode::problems::{Kepler, LinearScalar, Problem, Robertson, VanDerPol};
-use ode::solve::{Output, Scheme, SolveOptions, solve};
+use ode::solve::{Ivp, Output, Scheme, SolveOptions};
 use ode::{Catalog, OdeError, Stepper};
 
 fn final_opts() -> SolveOptions<'static> {
@@ -33,16 +33,7 @@ fn tolerance_proportionality_on_kepler() {
     let errs: Vec<f64> = tols
         .iter()
         .map(|&tol| {
-            let s = solve(
-                &cat,
-                "esdirk",
-                &Scheme::adaptive(tol, tol),
-                &p,
-                0.0,
-                t1,
-                &p.y0(),
-                &final_opts(),
-            )
+            let s = cat.solve(&Ivp::new(&p, (0.0, t1), &p.y0()), "esdirk", Scheme::adaptive(tol, tol), &final_opts())
             .unwrap();
             s.y_end
                 .iter()
@@ -71,16 +62,7 @@ fn robertson_to_1e5() {
         output: Output::Times(vec![40.0, 1e3, 1e5]),
         ..Default::default()
     };
-    let s = solve(
-        &cat,
-        "esdirk",
-        &Scheme::adaptive(1e-6, 1e-10),
-        &p,
-        0.0,
-        1e5,
-        &p.y0(),
-        &opts,
-    )
+    let s = cat.solve(&Ivp::new(&p, (0.0, 1e5), &p.y0()), "esdirk", Scheme::adaptive(1e-6, 1e-10), &opts)
     .unwrap();
     assert!(s.stats.accepted < 500, "{:?}", s.stats);
     for i in 0..s.len() {
@@ -106,16 +88,7 @@ fn robertson_to_1e5() {
 fn van_der_pol_stiff_one_period() {
     let cat = Catalog::standard();
     let p = VanDerPol::new(1000.0);
-    let s = solve(
-        &cat,
-        "esdirk",
-        &Scheme::adaptive(1e-6, 1e-6),
-        &p,
-        0.0,
-        1614.4,
-        &p.y0(),
-        &final_opts(),
-    )
+    let s = cat.solve(&Ivp::new(&p, (0.0, 1614.4), &p.y0()), "esdirk", Scheme::adaptive(1e-6, 1e-6), &final_opts())
     .unwrap();
     assert!(s.stats.accepted < 2000, "{:?}", s.stats);
     assert!(s.stats.rejected < s.stats.accepted, "{:?}", s.stats);

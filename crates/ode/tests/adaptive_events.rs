@@ -2,7 +2,7 @@
 //! continue), apex detection, terminal events, and two sign changes inside
 //! one step, for adaptive and fixed-step methods alike.
 
-use ode::solve::{Output, Scheme, SolveOptions, Status, solve};
+use ode::solve::{Ivp, Output, Scheme, SolveOptions, Status};
 use ode::{Catalog, Direction, Event, OdeSystem};
 
 const G: f64 = 9.81;
@@ -61,7 +61,7 @@ fn bouncing_ball_impacts_and_apexes() {
             events: ball_events(),
             ..Default::default()
         };
-        let s = solve(&cat, id, &scheme, &Ball, 0.0, t_end, &[1.0, 0.0], &opts).unwrap();
+        let s = cat.solve(&Ivp::new(&Ball, (0.0, t_end), &[1.0, 0.0]), id, scheme.clone(), &opts).unwrap();
         let hits: Vec<_> = s.events.iter().filter(|e| e.index == 0).collect();
         let apexes: Vec<_> = s.events.iter().filter(|e| e.index == 1).collect();
         assert_eq!(hits.len(), 6, "{id}: {:?}", s.events);
@@ -89,16 +89,7 @@ fn terminal_event_stops_at_the_floor() {
         events: vec![Event::new(|_t, y: &[f64]| y[0]).terminal()],
         ..Default::default()
     };
-    let s = solve(
-        &cat,
-        "dopri5",
-        &Scheme::adaptive(1e-6, 1e-9),
-        &Ball,
-        0.0,
-        10.0,
-        &[1.0, 0.0],
-        &opts,
-    )
+    let s = cat.solve(&Ivp::new(&Ball, (0.0, 10.0), &[1.0, 0.0]), "dopri5", Scheme::adaptive(1e-6, 1e-9), &opts)
     .unwrap();
     assert_eq!(s.status, Status::Terminated { event: 0 });
     let t1 = (2.0 / G).sqrt();
@@ -134,7 +125,7 @@ fn two_sign_changes_inside_one_step_are_found() {
             events: vec![Event::new(|_t, y: &[f64]| (y[0] - 0.4) * (y[0] - 0.6))],
             ..Default::default()
         };
-        let s = solve(&cat, id, &scheme, &Ramp, 0.0, 1.0, &[0.0], &opts).unwrap();
+        let s = cat.solve(&Ivp::new(&Ramp, (0.0, 1.0), &[0.0]), id, scheme.clone(), &opts).unwrap();
         assert_eq!(s.stats.accepted, 1, "{id}: one step");
         assert_eq!(s.events.len(), 2, "{id}: {:?}", s.events);
         assert!(
@@ -152,7 +143,7 @@ fn output_times_cost_no_extra_steps() {
     let y0 = [1.0, 0.0];
     let run = |opts: &SolveOptions<'_>| {
         let scheme = Scheme::adaptive(1e-9, 1e-12);
-        solve(&cat, "dopri5", &scheme, &Ball, 0.0, 0.4, &y0, opts).unwrap()
+        cat.solve(&Ivp::new(&Ball, (0.0, 0.4), &y0), "dopri5", scheme.clone(), opts).unwrap()
     };
     let plain = run(&SolveOptions::default());
     let times: Vec<f64> = (0..=40).map(|k| k as f64 * 0.01).collect();
@@ -168,28 +159,38 @@ fn output_times_cost_no_extra_steps() {
     }
 }
 
-/// The negative control of the previous test: with a single sample per step
-/// (only the step's end) the two zeros are invisible.
+/// With a single sample per step (only the step's end) the pair of zeros
+/// of the previous test is still found: the slope of g changes sign across
+/// the step, so its minimum is located and seen to be negative. The
+/// negative control is the documented limit: g = 1 + y − 3 exp(−100 (y −
+/// ½)²) rises at both ends of the step (slope > 0 at y = 0 and 1) but dips
+/// below zero around y = ½ between a maximum and a minimum: with one
+/// sample that pair is invisible, with the default 8 samples it is found.
 #[test]
-fn one_sample_per_step_misses_the_pair() {
-    let opts = SolveOptions {
-        h0: Some(1.0),
-        event_samples: 1,
-        events: vec![Event::new(|_t, y: &[f64]| (y[0] - 0.4) * (y[0] - 0.6))],
-        ..Default::default()
+fn one_sample_per_step_finds_a_pair_by_its_slope_but_not_two_extrema() {
+    let run = |samples: usize, g: fn(f64, &[f64]) -> f64| {
+        let opts = SolveOptions {
+            h0: Some(1.0),
+            event_samples: samples,
+            events: vec![Event::new(g)],
+            ..Default::default()
+        };
+        let s = Catalog::standard()
+            .solve(&Ivp::new(&Ramp, (0.0, 1.0), &[0.0]), "dopri5", Scheme::adaptive(1e-6, 1e-6), &opts)
+            .unwrap();
+        assert_eq!(s.stats.accepted, 1);
+        s.events
     };
-    let s = solve(
-        &Catalog::standard(),
-        "dopri5",
-        &Scheme::adaptive(1e-6, 1e-6),
-        &Ramp,
-        0.0,
-        1.0,
-        &[0.0],
-        &opts,
-    )
-    .unwrap();
-    assert!(s.events.is_empty());
+    let pair = run(1, |_t, y| (y[0] - 0.4) * (y[0] - 0.6));
+    assert_eq!(pair.len(), 2, "{pair:?}");
+    assert!((pair[0].t - 0.4).abs() < 1e-11 && (pair[1].t - 0.6).abs() < 1e-11);
+    let two_extrema = |_t: f64, y: &[f64]| 1.0 + y[0] - 3.0 * (-100.0 * (y[0] - 0.5).powi(2)).exp();
+    assert!(run(1, two_extrema).is_empty());
+    let found = run(8, two_extrema);
+    assert_eq!(found.len(), 2, "{found:?}");
+    for e in &found {
+        assert!(two_extrema(e.t, &e.y).abs() < 1e-10, "{e:?}");
+    }
 }
 
 /// A non-polynomial solution: x'' = −x from (1, 0), x = cos t, falling
@@ -208,16 +209,7 @@ fn event_times_track_the_tolerance_on_cosine() {
             events: vec![Event::new(|_t, y: &[f64]| y[0]).direction(Direction::Falling)],
             ..Default::default()
         };
-        let s = solve(
-            &cat,
-            "dopri5",
-            &Scheme::adaptive(tol, tol),
-            &p,
-            0.0,
-            20.0,
-            &[1.0, 0.0],
-            &opts,
-        )
+        let s = cat.solve(&Ivp::new(&p, (0.0, 20.0), &[1.0, 0.0]), "dopri5", Scheme::adaptive(tol, tol), &opts)
         .unwrap();
         assert_eq!(s.events.len(), 3);
         for (k, e) in s.events.iter().enumerate() {

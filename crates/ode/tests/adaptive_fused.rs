@@ -9,7 +9,7 @@
 use ode::OdeSystem;
 use ode::adaptive::{EmbeddedRk, Event, Tolerances};
 use ode::problems::{Kepler, Lorenz, Problem, VanDerPol};
-use ode::solve::{Output, Solution, SolveOptions, solve_adaptive};
+use ode::solve::{Ivp, Output, Solution, SolveOptions, solve_adaptive};
 
 /// m independent copies of `p`, stacked.
 struct Copies<'a> {
@@ -40,7 +40,7 @@ fn run(make: fn(usize) -> EmbeddedRk, sys: &dyn OdeSystem, y0: &[f64], t1: f64) 
         events: vec![Event::new(|_t, y: &[f64]| y[0] + 1e3)],
         ..Default::default()
     };
-    solve_adaptive(&mut m, sys, 0.0, t1, y0, &tol, &opts).unwrap()
+    solve_adaptive(&mut m, &Ivp::new(sys, (0.0, t1), y0), &tol, &opts).unwrap()
 }
 
 #[test]

@@ -1,7 +1,7 @@
 //! The adaptive stiff method `trbdf2` on Robertson and Van der Pol μ = 1000.
 
 use ode::problems::{Problem, Robertson, VanDerPol};
-use ode::solve::{Output, Scheme, SolveOptions, solve};
+use ode::solve::{Ivp, Output, Scheme, SolveOptions};
 use ode::{Catalog, Counted};
 
 /// Robertson over [0, 1e5] at rtol 1e-6: the step grows to O(10⁴) once the
@@ -24,16 +24,7 @@ fn robertson_to_1e5() {
         output: Output::Times(times.clone()),
         ..Default::default()
     };
-    let s = solve(
-        &cat,
-        "trbdf2",
-        &Scheme::adaptive(1e-6, 1e-10),
-        &p,
-        0.0,
-        1e5,
-        &p.y0(),
-        &opts,
-    )
+    let s = cat.solve(&Ivp::new(&p, (0.0, 1e5), &p.y0()), "trbdf2", Scheme::adaptive(1e-6, 1e-10), &opts)
     .unwrap();
     println!("robertson: {:?}", s.stats);
     assert_eq!(s.t, times);
@@ -84,19 +75,10 @@ fn van_der_pol_mu_1000_one_period() {
     let p = Counted::new(VanDerPol::new(1000.0));
     let period = (3.0 - 2.0 * 2f64.ln()) * 1000.0 + 3.0 * 2.338 / 10.0;
     let scheme = Scheme::adaptive(1e-6, 1e-6);
-    let s = solve(
-        &cat,
-        "trbdf2",
-        &scheme,
-        &p,
-        0.0,
-        period,
-        &[2.0, 0.0],
-        &SolveOptions {
+    let s = cat.solve(&Ivp::new(&p, (0.0, period), &[2.0, 0.0]), "trbdf2", scheme.clone(), &SolveOptions {
             output: Output::Final,
             ..Default::default()
-        },
-    )
+        })
     .unwrap();
     println!("vdp: {:?}", s.stats);
     assert!(s.stats.accepted < 5000, "{:?}", s.stats);
@@ -106,16 +88,7 @@ fn van_der_pol_mu_1000_one_period() {
         events: vec![Event::new(|_t, y: &[f64]| y[0]).direction(Direction::Falling)],
         ..Default::default()
     };
-    let s = solve(
-        &cat,
-        "trbdf2",
-        &scheme,
-        &p,
-        0.0,
-        2.2 * period,
-        &[2.0, 0.0],
-        &opts,
-    )
+    let s = cat.solve(&Ivp::new(&p, (0.0, 2.2 * period), &[2.0, 0.0]), "trbdf2", scheme.clone(), &opts)
     .unwrap();
     assert_eq!(s.events.len(), 2, "{:?}", s.events);
     let measured = s.events[1].t - s.events[0].t;

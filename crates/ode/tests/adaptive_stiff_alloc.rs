@@ -10,9 +10,9 @@
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 
-use ode::adaptive::{AdaptiveStepper, Tolerances, TrBdf2};
+use ode::adaptive::{AdaptiveStepper, Guarded, Tolerances, TrBdf2};
 use ode::problems::{Problem, Robertson, VanDerPol};
-use ode::solve::{Output, SolveOptions, solve_adaptive};
+use ode::solve::{Ivp, Output, SolveOptions, solve_adaptive};
 use ode::{OdeSystem, Stepper};
 
 struct Counting;
@@ -87,7 +87,10 @@ fn fixed_steps_of_trbdf2_do_not_allocate() {
 
 /// Allocations and attempted steps of one Robertson solve over [0, 40] at
 /// `rtol` (atol = 10⁻³ rtol), the stepper built beforehand.
-fn robertson_allocs<A: AdaptiveStepper<Robertson>>(mut m: A, rtol: f64) -> (u64, u64) {
+fn robertson_allocs<A: for<'s> AdaptiveStepper<Guarded<'s, Robertson>>>(
+    mut m: A,
+    rtol: f64,
+) -> (u64, u64) {
     let p = Robertson;
     let y0 = p.y0();
     let opts = SolveOptions {
@@ -96,7 +99,7 @@ fn robertson_allocs<A: AdaptiveStepper<Robertson>>(mut m: A, rtol: f64) -> (u64,
     };
     let tol = Tolerances::new(rtol, 1e-3 * rtol, 3).unwrap();
     let before = allocs();
-    let s = solve_adaptive(&mut m, &p, 0.0, 40.0, &y0, &tol, &opts).unwrap();
+    let s = solve_adaptive(&mut m, &Ivp::new(&p, (0.0, 40.0), &y0), &tol, &opts).unwrap();
     let n = allocs() - before;
     (n, s.stats.accepted + s.stats.rejected)
 }

@@ -7,7 +7,7 @@ use ode::adaptive::{Tolerances, TrBdf2};
 use ode::linear::CgParams;
 use ode::nonlinear::LinearChoice;
 use ode::problems::{Brusselator1d, Heat1d, Problem, VanDerPol};
-use ode::solve::{Output, Solution, SolveOptions, solve_adaptive};
+use ode::solve::{Ivp, Output, Solution, SolveOptions, solve_adaptive};
 use ode::{OdeError, OdeSystem};
 
 fn run(m: &mut TrBdf2, p: &dyn Problem, t1: f64, rtol: f64) -> Result<Solution, OdeError> {
@@ -17,7 +17,7 @@ fn run(m: &mut TrBdf2, p: &dyn Problem, t1: f64, rtol: f64) -> Result<Solution, 
         output: Output::Final,
         ..Default::default()
     };
-    solve_adaptive(m, p, p.t0(), t1, &y0, &tol, &opts)
+    solve_adaptive(m, &Ivp::new(p, (p.t0(), t1), &y0), &tol, &opts).map_err(OdeError::from)
 }
 
 fn rel_diff(a: &[f64], b: &[f64]) -> f64 {

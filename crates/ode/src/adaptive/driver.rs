@@ -1,15 +1,111 @@
 //! The solve loops behind [`crate::solve()`]: adaptive (controller, rejected
 //! steps retried, dense output) and fixed-step (Hermite dense output for
-//! events and output times). Both record into the same [`Solution`].
+//! events and output times). Both record into the same [`Solution`], and
+//! both return what they computed when they fail ([`SolveError`]).
+//!
+//! Both loops are generic over the system and the stepper, so a solve with
+//! concrete types is compiled as one unit and the right-hand side inlines
+//! into the stage loop; a boxed stepper runs the same code through dynamic
+//! dispatch.
 
-use super::{
-    AdaptiveStepper, ControllerConfig, EventScanner, PiController, Tolerances, hermite_cubic,
-    initial_step,
-};
+use std::cell::Cell;
+
+use super::{AdaptiveStepper, EventScanner, PiController, Tolerances, hermite_cubic, initial_step};
 use crate::error::{check_dim, check_dt, check_finite};
-use crate::solve::{Output, Solution, SolveOptions, SolveStats, Status};
+use crate::explicit::kernels::all_finite;
+use crate::solution::{DenseOutput, SolveError, SolveStats, Solution, Status};
+use crate::solve::{Ivp, Output, SolveOptions};
 use crate::stepper::{StepStats, Stepper};
 use crate::{OdeError, OdeSystem};
+
+/// The system as the adaptive driver hands it to a stepper: every call is
+/// forwarded unchanged. After an attempt fails on a non-finite value the
+/// driver arms it, and until a step is accepted again it records the first
+/// derivative f(t, y) that comes out non-finite from a finite y, so a solve
+/// that cannot get past a NaN or ∞ in f ends with [`OdeError::NonFinite`]
+/// naming that t and component, not with a step-size underflow. Unarmed,
+/// it costs one predictable branch per evaluation.
+#[derive(Debug)]
+pub struct Guarded<'s, S: ?Sized> {
+    inner: &'s S,
+    armed: Cell<bool>,
+    hit: Cell<Option<(f64, usize, f64)>>,
+}
+
+impl<'s, S: OdeSystem + ?Sized> Guarded<'s, S> {
+    /// Wrap `inner`, unarmed.
+    pub fn new(inner: &'s S) -> Self {
+        Guarded {
+            inner,
+            armed: Cell::new(false),
+            hit: Cell::new(None),
+        }
+    }
+
+    fn arm(&self) {
+        self.armed.set(true);
+    }
+
+    fn disarm(&self) {
+        self.armed.set(false);
+        self.hit.set(None);
+    }
+
+    /// The first non-finite derivative seen since arming, as the error.
+    fn failure(&self) -> Option<OdeError> {
+        self.hit
+            .get()
+            .map(|(t, index, value)| OdeError::NonFinite { t, index, value })
+    }
+
+    #[cold]
+    fn check(&self, t: f64, y: &[f64], d: &[f64]) {
+        if self.hit.get().is_none() && !all_finite(d) && all_finite(y) {
+            let i = d.iter().position(|v| !v.is_finite()).unwrap_or(0);
+            self.hit.set(Some((t, i, d[i])));
+        }
+    }
+}
+
+impl<S: OdeSystem + ?Sized> OdeSystem for Guarded<'_, S> {
+    fn dim(&self) -> usize {
+        self.inner.dim()
+    }
+    #[inline(always)]
+    fn rhs(&self, t: f64, y: &[f64], dydt: &mut [f64]) {
+        self.inner.rhs(t, y, dydt);
+        if self.armed.get() {
+            self.check(t, y, dydt);
+        }
+    }
+    fn jacobian(&self, t: f64, y: &[f64], jac: &mut [f64]) -> bool {
+        self.inner.jacobian(t, y, jac)
+    }
+    fn jvp(&self, t: f64, y: &[f64], v: &[f64], out: &mut [f64]) -> bool {
+        self.inner.jvp(t, y, v, out)
+    }
+    fn jacobian_pattern(&self) -> Option<Vec<(usize, usize)>> {
+        self.inner.jacobian_pattern()
+    }
+    fn jacobian_sparse_values(&self, t: f64, y: &[f64], values: &mut [f64]) -> bool {
+        self.inner.jacobian_sparse_values(t, y, values)
+    }
+    fn is_linear(&self) -> bool {
+        self.inner.is_linear()
+    }
+    #[inline]
+    fn rhs_axpy(
+        &self,
+        t: f64,
+        x: &[f64],
+        base: &[f64],
+        a: f64,
+        out: &mut [f64],
+        dydt: Option<&mut [f64]>,
+    ) {
+        self.inner.rhs_axpy(t, x, base, a, out, dydt)
+    }
+}
 
 /// Collects output states; allocation happens only in `new` (for
 /// [`Output::Times`] and [`Output::Final`]) or when [`Output::Steps`] grows.
@@ -111,6 +207,7 @@ fn invalid(name: &'static str, value: f64, allowed: &'static str) -> OdeError {
     }
 }
 
+/// The checks every solve makes before its first step.
 fn validate_common(
     opts: &SolveOptions<'_>,
     n: usize,
@@ -142,60 +239,124 @@ fn validate_common(
     Ok(())
 }
 
+/// A failure before the first step: the solution is the initial state.
+pub(crate) fn up_front<S: OdeSystem + ?Sized>(
+    problem: &Ivp<'_, S>,
+    method: &str,
+    error: OdeError,
+) -> SolveError {
+    SolveError {
+        error,
+        solution: Box::new(Solution {
+            method: method.to_string(),
+            n: problem.y0.len(),
+            t: Vec::new(),
+            y: Vec::new(),
+            events: Vec::new(),
+            status: Status::Failed,
+            t_end: problem.t0,
+            y_end: problem.y0.to_vec(),
+            stats: SolveStats::default(),
+            dense: None,
+        }),
+    }
+}
+
 /// Adaptive solve with a given stepper (monomorphised when `S` and `A` are
 /// concrete). Steps are attempted with the PI controller's Δt; rejected
-/// attempts are retried with a smaller Δt; output times and events use the
-/// stepper's dense output. Errors: [`OdeError::InvalidInterval`],
+/// attempts are retried with a smaller Δt; output times, events and the
+/// kept dense output use the stepper's continuous extension. After an
+/// event's reset, step-size selection restarts as at t₀ (fresh derivative,
+/// Hairer's initial step, fresh controller), since the state jumped.
+///
+/// The stepper sees the system through [`Guarded`]. Errors (with the
+/// solution so far): [`OdeError::InvalidInterval`],
 /// [`OdeError::DimensionMismatch`], [`OdeError::InvalidOption`] (h0, h_max,
 /// max_steps, output times, controller, event settings),
-/// [`OdeError::StepSizeUnderflow`] when Δt < 10 ε |t|,
-/// [`OdeError::TooManySteps`] when the budget is spent, and any error of the
-/// stepper.
-pub fn solve_adaptive<S, A>(
+/// [`OdeError::NonFinite`] when f is NaN or ∞ at a state the solve reached
+/// or in every attempt down to the smallest step,
+/// [`OdeError::StepSizeUnderflow`] when Δt < 10 ε |t| otherwise,
+/// [`OdeError::TooManySteps`] when the budget is spent,
+/// [`OdeError::EventNotFinite`], and any error of the stepper.
+///
+/// ```
+/// use ode::adaptive::{EmbeddedRk, Tolerances};
+/// use ode::{Ivp, SolveOptions, solve_adaptive};
+/// let decay = ode::from_fn(1, |_t, y: &[f64], d: &mut [f64]| d[0] = -y[0]);
+/// let mut m = EmbeddedRk::dop853(1);
+/// let tol = Tolerances::new(1e-10, 1e-12, 1).unwrap();
+/// let sol = solve_adaptive(&mut m, &Ivp::new(&decay, (0.0, 1.0), &[1.0]), &tol,
+///                          &SolveOptions::default()).unwrap();
+/// assert!((sol.y_end[0] - (-1.0f64).exp()).abs() < 1e-10);
+/// ```
+pub fn solve_adaptive<'s, S, A>(
     stepper: &mut A,
-    sys: &S,
-    t0: f64,
-    t1: f64,
-    y0: &[f64],
+    problem: &Ivp<'s, S>,
     tol: &Tolerances,
     opts: &SolveOptions<'_>,
-) -> Result<Solution, OdeError>
+) -> Result<Solution, SolveError>
 where
     S: OdeSystem + ?Sized,
-    A: AdaptiveStepper<S> + ?Sized,
+    A: AdaptiveStepper<Guarded<'s, S>> + ?Sized,
 {
+    let guard = Guarded::new(problem.system);
+    let id = stepper.id().to_string();
+    drive_adaptive(stepper, &guard, &guard, problem, tol, opts, &id)
+}
+
+/// The adaptive loop. `sys` is what the stepper sees: `guard` itself, or
+/// `guard` behind `dyn OdeSystem` for a boxed stepper.
+pub(crate) fn drive_adaptive<T, A, U>(
+    stepper: &mut A,
+    sys: &T,
+    guard: &Guarded<'_, U>,
+    problem: &Ivp<'_, U>,
+    tol: &Tolerances,
+    opts: &SolveOptions<'_>,
+    method: &str,
+) -> Result<Solution, SolveError>
+where
+    T: OdeSystem + ?Sized,
+    A: AdaptiveStepper<T> + ?Sized,
+    U: OdeSystem + ?Sized,
+{
+    let (t0, t1, y0) = (problem.t0, problem.t1, problem.y0);
     let n = stepper.dim();
-    validate_common(opts, n, sys.dim(), t0, t1, y0)?;
-    check_dim("tolerances", n, tol.dim())?;
-    if let Some(h0) = opts.h0
-        && !(h0.is_finite() && h0 > 0.0)
-    {
-        return Err(invalid("h0", h0, "finite and > 0"));
-    }
-    let h_max = opts.h_max.unwrap_or(f64::INFINITY);
-    if h_max.is_nan() || h_max <= 0.0 {
-        return Err(invalid("h_max", h_max, "> 0"));
-    }
-    let k = stepper.error_order();
-    let cfg = opts.controller.unwrap_or_else(|| {
-        if stepper.is_implicit() {
-            ControllerConfig::implicit(k)
-        } else {
-            ControllerConfig::default()
+    let setup = || -> Result<(PiController, EventScanner), OdeError> {
+        validate_common(opts, n, sys.dim(), t0, t1, y0)?;
+        check_dim("tolerances", n, tol.dim())?;
+        if let Some(h0) = opts.h0
+            && !(h0.is_finite() && h0 > 0.0)
+        {
+            return Err(invalid("h0", h0, "finite and > 0"));
         }
-    });
-    cfg.validate()?;
-    let mut scanner = EventScanner::new(opts.events.len(), n, opts.event_samples, opts.event_tol)?;
-    let mut ctrl = PiController::new(cfg, k);
+        let h_max = opts.h_max.unwrap_or(f64::INFINITY);
+        if h_max.is_nan() || h_max <= 0.0 {
+            return Err(invalid("h_max", h_max, "> 0"));
+        }
+        let cfg = opts.controller.unwrap_or_else(|| stepper.default_controller());
+        cfg.validate()?;
+        let scanner =
+            EventScanner::new(opts.events.len(), n, opts.event_samples, opts.event_tol)?;
+        Ok((PiController::new(cfg, stepper.error_order()), scanner))
+    };
+    let (mut ctrl, mut scanner) = match setup() {
+        Ok(s) => s,
+        Err(e) => return Err(up_front(problem, method, e)),
+    };
+    let h_max = opts.h_max.unwrap_or(f64::INFINITY);
+    let cfg = opts.controller.unwrap_or_else(|| stepper.default_controller());
+    let k = stepper.error_order();
 
     let mut stats = SolveStats::default();
     let mut rec = Recorder::new(&opts.output, n);
     let mut events = Vec::new();
-    // The state, the candidate, f(t₀), the initial-step scratch and the
-    // output buffer share one block, which becomes the returned final
-    // state: a solve allocates little besides its result (an allocation
-    // costs as much as a step of a small system), and accepting a step
-    // swaps two slices instead of copying.
+    let mut dense = opts.dense.then(|| DenseOutput::new(n, stepper.dense_degree()));
+    // The state, the candidate, f at the step start, the initial-step
+    // scratch and the output buffer share one block, which becomes the
+    // returned final state: a solve allocates little besides its result
+    // (an allocation costs as much as a step of a small system), and
+    // accepting a step swaps two slices instead of copying.
     let mut scratch = vec![0.0; 6 * n];
     let mut swapped = false;
     let (mut y, rest) = scratch.split_at_mut(n);
@@ -206,25 +367,39 @@ where
 
     AdaptiveStepper::reset(stepper);
     rec.start(t0, y);
-    scanner.init(&opts.events, t0, y);
     let mut t = t0;
-    let mut status = Status::Completed;
-    if t1 > t0 {
-        sys.rhs(t0, y, f0);
-        stats.work.rhs_evals += 1;
-        stepper.seed_derivative(t0, y, f0);
-        let mut h = match opts.h0 {
-            Some(h) => h,
-            None => {
-                stats.work.rhs_evals += 1;
-                initial_step(sys, t0, y, f0, stepper.initial_step_order(), tol, work)
-            }
+    let outcome = (|| -> Result<Status, OdeError> {
+        scanner.init(&opts.events, t0, y)?;
+        if t1 <= t0 {
+            return Ok(Status::Completed);
+        }
+        // Step-size selection from scratch at (t, y): at t₀ and after a
+        // reset. Returns the first step.
+        let restart = |t: f64,
+                           y: &[f64],
+                           f0: &mut [f64],
+                           work: &mut [f64],
+                           stepper: &mut A,
+                           stats: &mut SolveStats|
+         -> Result<f64, OdeError> {
+            sys.rhs(t, y, f0);
+            stats.work.rhs_evals += 1;
+            check_finite(t, f0)?;
+            stepper.seed_derivative(t, y, f0);
+            Ok(match opts.h0 {
+                Some(h) => h,
+                None => {
+                    stats.work.rhs_evals += 1;
+                    initial_step(sys, t, y, f0, stepper.initial_step_order(), tol, work)
+                }
+            })
         };
+        let mut h = restart(t, y, f0, work, stepper, &mut stats)?;
         loop {
             // A remainder at the level of t's rounding is the end, not a step.
             if t1 - t <= 10.0 * f64::EPSILON * t1.abs() {
                 t = t1;
-                break;
+                return Ok(Status::Completed);
             }
             if stats.accepted + stats.rejected >= opts.max_steps {
                 return Err(OdeError::TooManySteps {
@@ -239,20 +414,36 @@ where
                 dt = t1 - t;
             }
             if dt.is_nan() || dt < 10.0 * f64::EPSILON * t.abs() || dt < f64::MIN_POSITIVE {
-                return Err(OdeError::StepSizeUnderflow { t, dt });
+                // Failing non-finitely down to the smallest step: f itself
+                // is not finite ahead, which no step size can cure.
+                return Err(guard
+                    .failure()
+                    .unwrap_or(OdeError::StepSizeUnderflow { t, dt }));
             }
             let a = stepper.attempt(sys, t, dt, y, y_new, tol)?;
             add(&mut stats.work, &a.stats);
+            if !a.err.is_finite() && !guard.armed.get() {
+                // A non-finite attempt: f at the step's start must be
+                // finite (a state the solve reached), else no step can
+                // pass; then watch f for the retries.
+                sys.rhs(t, y, f0);
+                stats.work.rhs_evals += 1;
+                check_finite(t, f0)?;
+                guard.arm();
+            }
             let (ok, fac) = ctrl.propose(a.err);
             h = dt * fac;
             if !ok {
                 stats.rejected += 1;
                 continue;
             }
+            if guard.armed.get() {
+                guard.disarm();
+            }
             stats.accepted += 1;
             stepper.accept();
             let t_new = if last { t1 } else { t + dt };
-            if !opts.events.is_empty() || rec.wants_dense(t_new) {
+            if !opts.events.is_empty() || dense.is_some() || rec.wants_dense(t_new) {
                 stats.work += stepper.prepare_dense(sys);
             }
             let st: &A = stepper;
@@ -260,34 +451,51 @@ where
             let cut = if opts.events.is_empty() {
                 None
             } else {
-                scanner.scan(&opts.events, t, t_new, &mut interp, &mut events)
+                scanner.scan(&opts.events, t, t_new, &mut interp, &mut events)?
             };
             match cut {
                 None => {
                     rec.step(t_new, y_new, &mut interp, buf);
+                    if let Some(d) = dense.as_mut() {
+                        d.push(t, y, t_new, y_new, &mut interp);
+                    }
                     std::mem::swap(&mut y, &mut y_new);
                     swapped = !swapped;
                     t = t_new;
                     if last {
-                        break;
+                        return Ok(Status::Completed);
                     }
                 }
                 Some((t_ev, i)) => {
+                    rec.step(t_ev, &scanner.y_event, &mut interp, buf);
+                    if let Some(d) = dense.as_mut() {
+                        d.push(t, y, t_ev, &scanner.y_event, &mut interp);
+                    }
                     y.copy_from_slice(&scanner.y_event);
-                    rec.step(t_ev, y, &mut interp, buf);
                     let ev = &opts.events[i];
                     ev.apply_reset(t_ev, y);
                     check_finite(t_ev, y)?;
                     t = t_ev;
                     if ev.is_terminal() {
-                        status = Status::Terminated { event: i };
-                        break;
+                        return Ok(Status::Terminated { event: i });
                     }
-                    scanner.init(&opts.events, t, y);
+                    if scanner.accumulates(i, t_ev) {
+                        return Ok(Status::Zeno { event: i });
+                    }
+                    // The state jumped: the stepper forgets what it carried
+                    // and the step size is chosen anew, as at t₀.
+                    AdaptiveStepper::reset(stepper);
+                    ctrl = PiController::new(cfg, k);
+                    h = restart(t, y, f0, work, stepper, &mut stats)?;
+                    scanner.init(&opts.events, t, y)?;
                 }
             }
         }
-    }
+    })();
+    let (status, error) = match outcome {
+        Ok(s) => (s, None),
+        Err(e) => (Status::Failed, Some(e)),
+    };
     rec.finish(t, y);
     if swapped {
         scratch.copy_within(n..2 * n, 0);
@@ -298,8 +506,8 @@ where
     if n > 64 {
         scratch.shrink_to_fit();
     }
-    Ok(Solution {
-        method: stepper.id().to_string(),
+    let sol = Solution {
+        method: method.to_string(),
         n,
         t: rec.t,
         y: rec.y,
@@ -308,33 +516,77 @@ where
         t_end: t,
         y_end: scratch,
         stats,
-    })
+        dense,
+    };
+    match error {
+        None => Ok(sol),
+        Some(error) => Err(SolveError {
+            error,
+            solution: Box::new(sol),
+        }),
+    }
 }
 
 /// Fixed-step solve with a given stepper: steps tₖ = t_a + kΔt from the
 /// start (or the last event reset) t_a, the last one shortened to land on
-/// t1. Output times and events use the cubic Hermite interpolant of
-/// (yₙ, f(tₙ, yₙ), yₙ₊₁, f(tₙ₊₁, yₙ₊₁)), whose derivative evaluations (one
-/// per step, reused across steps) are counted in the statistics; without
-/// events or output times nothing extra is evaluated.
+/// t1. Output times, events and the kept dense output use the cubic
+/// Hermite interpolant of (yₙ, f(tₙ, yₙ), yₙ₊₁, f(tₙ₊₁, yₙ₊₁)), whose
+/// derivative evaluations (one per step, reused across steps) are counted
+/// in the statistics; without them nothing extra is evaluated. The state
+/// alternates between two buffers ([`Stepper::step_into`]), so a failed
+/// step leaves the last good state in the solution.
+///
+/// ```
+/// use ode::{ExplicitRk, Ivp, Output, SolveOptions, solve_fixed};
+/// let decay = ode::from_fn(1, |_t, y: &[f64], d: &mut [f64]| d[0] = -y[0]);
+/// let mut rk4 = ExplicitRk::rk4(1);
+/// let opts = SolveOptions { output: Output::Final, ..Default::default() };
+/// let sol = solve_fixed(&mut rk4, &Ivp::new(&decay, (0.0, 1.0), &[1.0]), 0.01, &opts).unwrap();
+/// assert_eq!(sol.stats.accepted, 100);
+/// assert!((sol.y_end[0] - (-1.0f64).exp()).abs() < 1e-9);
+/// ```
 pub fn solve_fixed<S, St>(
     stepper: &mut St,
-    sys: &S,
-    t0: f64,
-    t1: f64,
+    problem: &Ivp<'_, S>,
     dt: f64,
-    y0: &[f64],
     opts: &SolveOptions<'_>,
-) -> Result<Solution, OdeError>
+) -> Result<Solution, SolveError>
 where
     S: OdeSystem + ?Sized,
     St: Stepper<S> + ?Sized,
 {
-    check_dt(dt)?;
+    let id = stepper.id().to_string();
+    drive_fixed(stepper, problem.system, problem, dt, opts, &id)
+}
+
+/// The fixed-step loop; `sys` is the system the stepper sees.
+pub(crate) fn drive_fixed<T, St, U>(
+    stepper: &mut St,
+    sys: &T,
+    problem: &Ivp<'_, U>,
+    dt: f64,
+    opts: &SolveOptions<'_>,
+    method: &str,
+) -> Result<Solution, SolveError>
+where
+    T: OdeSystem + ?Sized,
+    St: Stepper<T> + ?Sized,
+    U: OdeSystem + ?Sized,
+{
+    let (t0, t1, y0) = (problem.t0, problem.t1, problem.y0);
     let n = sys.dim();
-    validate_common(opts, n, sys.dim(), t0, t1, y0)?;
-    let mut scanner = EventScanner::new(opts.events.len(), n, opts.event_samples, opts.event_tol)?;
-    let need_interp = !opts.events.is_empty() || matches!(opts.output, Output::Times(_));
+    let setup = || -> Result<EventScanner, OdeError> {
+        check_dt(dt)?;
+        validate_common(opts, n, sys.dim(), t0, t1, y0)?;
+        EventScanner::new(opts.events.len(), n, opts.event_samples, opts.event_tol)
+    };
+    let mut scanner = match setup() {
+        Ok(s) => s,
+        Err(e) => return Err(up_front(problem, method, e)),
+    };
+    let mut dense = opts.dense.then(|| DenseOutput::new(n, 3));
+    let need_interp =
+        !opts.events.is_empty() || matches!(opts.output, Output::Times(_)) || dense.is_some();
     // Without interpolation the output is every step or only the end:
     // decided once here, not by matching the mode on every step.
     let every_step = matches!(opts.output, Output::Steps);
@@ -343,92 +595,103 @@ where
     let mut rec = Recorder::new(&opts.output, n);
     let mut events = Vec::new();
     let mut y = y0.to_vec();
-    // The interpolation buffers exist only when something interpolates:
-    // a plain solve allocates just its state and output.
+    // The interpolation buffers exist only when something needs them: a
+    // plain solve allocates just its two states and its output.
+    let mut y_new = vec![0.0; n];
     let m = if need_interp { n } else { 0 };
-    let mut y_old = vec![0.0; m];
     let mut f_old = vec![0.0; m];
     let mut f_new = vec![0.0; m];
     let mut buf = vec![0.0; m];
 
     stepper.reset();
     rec.start(t0, &y);
-    scanner.init(&opts.events, t0, &y);
-    if need_interp && t1 > t0 {
-        sys.rhs(t0, &y, &mut f_old);
-        stats.work.rhs_evals += 1;
-    }
-    let mut status = Status::Completed;
-    let (mut anchor, mut k) = (t0, 0u64);
     let mut t = t0;
-    while t1 - t > 1e-12 * dt.max(t1.abs()) {
-        if stats.accepted >= opts.max_steps {
-            return Err(OdeError::TooManySteps {
-                t,
-                max_steps: opts.max_steps as usize,
-            });
+    let outcome = (|| -> Result<Status, OdeError> {
+        scanner.init(&opts.events, t0, &y)?;
+        if need_interp && t1 > t0 {
+            sys.rhs(t0, &y, &mut f_old);
+            stats.work.rhs_evals += 1;
         }
-        // Times from the anchor, not by accumulating t += Δt, so round-off
-        // neither adds nor drops a sliver step.
-        let mut t_new = anchor + (k + 1) as f64 * dt;
-        if t_new > t1 - 1e-12 * dt.max(t1.abs()) {
-            t_new = t1;
-        }
-        let h = t_new - t;
-        if need_interp {
-            y_old.copy_from_slice(&y);
-        }
-        let st = stepper.step(sys, t, h, &mut y)?;
-        add(&mut stats.work, &st);
-        stats.accepted += 1;
-        k += 1;
-        if !need_interp {
-            if every_step {
-                rec.push(t_new, &y);
+        let (mut anchor, mut k) = (t0, 0u64);
+        while t1 - t > 1e-12 * dt.max(t1.abs()) {
+            if stats.accepted >= opts.max_steps {
+                return Err(OdeError::TooManySteps {
+                    t,
+                    max_steps: opts.max_steps as usize,
+                });
             }
-            t = t_new;
-            continue;
-        }
-        sys.rhs(t_new, &y, &mut f_new);
-        stats.work.rhs_evals += 1;
-        let (ya, fa, yb, fb) = (&y_old, &f_old, &y, &f_new);
-        let mut interp =
-            |tt: f64, out: &mut [f64]| hermite_cubic((tt - t) / h, h, ya, fa, yb, fb, out);
-        let cut = scanner.scan(&opts.events, t, t_new, &mut interp, &mut events);
-        match cut {
-            None => {
-                rec.step(t_new, &y, &mut interp, &mut buf);
-                std::mem::swap(&mut f_old, &mut f_new);
-                t = t_new;
+            // Times from the anchor, not by accumulating t += Δt, so
+            // round-off neither adds nor drops a sliver step.
+            let mut t_new = anchor + (k + 1) as f64 * dt;
+            if t_new > t1 - 1e-12 * dt.max(t1.abs()) {
+                t_new = t1;
             }
-            Some((t_ev, i)) => {
-                rec.step(t_ev, &scanner.y_event, &mut interp, &mut buf);
-                y.copy_from_slice(&scanner.y_event);
-                let ev = &opts.events[i];
-                ev.apply_reset(t_ev, &mut y);
-                check_finite(t_ev, &y)?;
-                t = t_ev;
-                if ev.is_terminal() {
-                    status = Status::Terminated { event: i };
-                    break;
+            let h = t_new - t;
+            let st = stepper.step_into(sys, t, h, &y, &mut y_new)?;
+            add(&mut stats.work, &st);
+            stats.accepted += 1;
+            k += 1;
+            if !need_interp {
+                std::mem::swap(&mut y, &mut y_new);
+                if every_step {
+                    rec.push(t_new, &y);
                 }
-                // The state jumped: the grid restarts at the event and the
-                // stepper forgets anything carried from the old state.
-                anchor = t_ev;
-                k = 0;
-                stepper.reset();
-                sys.rhs(t, &y, &mut f_old);
-                stats.work.rhs_evals += 1;
-                scanner.init(&opts.events, t, &y);
+                t = t_new;
+                continue;
+            }
+            sys.rhs(t_new, &y_new, &mut f_new);
+            stats.work.rhs_evals += 1;
+            let (ya, fa, yb, fb) = (&y, &f_old, &y_new, &f_new);
+            let mut interp =
+                |tt: f64, out: &mut [f64]| hermite_cubic((tt - t) / h, h, ya, fa, yb, fb, out);
+            let cut = scanner.scan(&opts.events, t, t_new, &mut interp, &mut events)?;
+            match cut {
+                None => {
+                    rec.step(t_new, yb, &mut interp, &mut buf);
+                    if let Some(d) = dense.as_mut() {
+                        d.push(t, ya, t_new, yb, &mut interp);
+                    }
+                    std::mem::swap(&mut f_old, &mut f_new);
+                    std::mem::swap(&mut y, &mut y_new);
+                    t = t_new;
+                }
+                Some((t_ev, i)) => {
+                    rec.step(t_ev, &scanner.y_event, &mut interp, &mut buf);
+                    if let Some(d) = dense.as_mut() {
+                        d.push(t, ya, t_ev, &scanner.y_event, &mut interp);
+                    }
+                    y.copy_from_slice(&scanner.y_event);
+                    let ev = &opts.events[i];
+                    ev.apply_reset(t_ev, &mut y);
+                    check_finite(t_ev, &y)?;
+                    t = t_ev;
+                    if ev.is_terminal() {
+                        return Ok(Status::Terminated { event: i });
+                    }
+                    if scanner.accumulates(i, t_ev) {
+                        return Ok(Status::Zeno { event: i });
+                    }
+                    // The state jumped: the grid restarts at the event and
+                    // the stepper forgets anything carried from the old state.
+                    anchor = t_ev;
+                    k = 0;
+                    stepper.reset();
+                    sys.rhs(t, &y, &mut f_old);
+                    stats.work.rhs_evals += 1;
+                    scanner.init(&opts.events, t, &y)?;
+                }
             }
         }
-    }
-    if status == Status::Completed {
         t = t1;
-    }
+        Ok(Status::Completed)
+    })();
+    let (status, error) = match outcome {
+        Ok(s) => (s, None),
+        Err(e) => (Status::Failed, Some(e)),
+    };
     rec.finish(t, &y);
-    Ok(Solution {
-        method: stepper.id().to_string(),
+    let sol = Solution {
+        method: method.to_string(),
         n,
         t: rec.t,
         y: rec.y,
@@ -437,5 +700,13 @@ where
         t_end: t,
         y_end: y,
         stats,
-    })
+        dense,
+    };
+    match error {
+        None => Ok(sol),
+        Some(error) => Err(SolveError {
+            error,
+            solution: Box::new(sol),
+        }),
+    }
 }

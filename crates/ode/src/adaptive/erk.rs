@@ -1,9 +1,15 @@
 //! Explicit embedded Runge–Kutta pairs with FSAL and dense output
 //! (lecture slides "Runge-Kutta Schemes" and "Time discretization").
 
-use super::tableaus::{self, BS3_DENSE, DOP853_A, DOP853_BHAT3, DOP853_C, DOP853_D, DOP853_E5};
-use super::{AdaptiveStepper, Attempt, Tolerances};
+use std::sync::{Arc, OnceLock};
+
+use super::tableaus::{
+    self, BS3_A, BS3_C, BS3_DENSE, BS3_E, DOP853_A, DOP853_A13, DOP853_BHAT3, DOP853_C, DOP853_D,
+    DOP853_E3_FULL, DOP853_E5, DOP853_E5_FULL, DOPRI5_A, DOPRI5_C, DOPRI5_E,
+};
+use super::{AdaptiveStepper, Attempt, ControllerConfig, Tolerances};
 use crate::error::{check_dim, check_dt, check_finite};
+use crate::explicit::kernels::{all_finite, combine};
 use crate::stepper::{StepStats, Stepper};
 use crate::{OdeError, OdeSystem, Tableau};
 
@@ -30,43 +36,330 @@ enum Dense {
     Poly(Vec<Vec<f64>>),
     /// DOP853's 7th-order interpolant from 3 extra stages.
     Dop853 { rows: Vec<Vec<(usize, f64)>> },
+    /// Cubic Hermite on (yₙ, f(tₙ, yₙ), yₙ₊₁, f(tₙ₊₁, yₙ₊₁)); a pair
+    /// without FSAL evaluates the last derivative when the dense output is
+    /// first needed, and the next step reuses it as its first stage.
+    Hermite,
 }
 
-/// `self.f::<S, ST, N>(args)` for the stage count and dimension of `self`
-/// among the compiled instantiations (ST from the list, N = 1…6), `$miss`
-/// for any other pair: the fixed-size kernels are chosen once per call by
-/// one `match`.
-macro_rules! small_dispatch {
-    ($self:ident . $f:ident $args:tt for [$($st:literal),*] else $miss:expr) => {
-        match ($self.tableau.stages(), $self.n) {
-            $(
-                ($st, 1) => $self.$f::<S, $st, 1> $args,
-                ($st, 2) => $self.$f::<S, $st, 2> $args,
-                ($st, 3) => $self.$f::<S, $st, 3> $args,
-                ($st, 4) => $self.$f::<S, $st, 4> $args,
-                ($st, 5) => $self.$f::<S, $st, 5> $args,
-                ($st, 6) => $self.$f::<S, $st, 6> $args,
-            )*
+/// The built-in pairs, whose coefficients the fixed-size kernels have as
+/// compile-time constants.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Builtin {
+    Bs3,
+    Dopri5,
+    Dop853,
+}
+
+/// An embedded pair: a validated explicit tableau with embedded weights b̂,
+/// its error estimate and its continuous extension, computed once and
+/// shared by every [`EmbeddedRk`] built from it (a solve through the
+/// catalog clones an `Arc`, not a tableau).
+///
+/// Any explicit tableau with embedded weights makes a pair
+/// ([`EmbeddedPair::new`]): the error estimate is e = Δt Σ (bᵢ − b̂ᵢ) kᵢ of
+/// order min(p, p̂) + 1, and the continuous extension is the cubic Hermite
+/// interpolant (order min(p, 3)) unless coefficients of a higher-order one
+/// are given ([`EmbeddedPair::with_dense_output`]).
+///
+/// ```
+/// use ode::Tableau;
+/// use ode::adaptive::{AdaptiveStepper, EmbeddedPair, EmbeddedRk, Tolerances};
+/// // Heun–Euler 2(1): b = (½, ½) of order 2, b̂ = (1, 0) of order 1.
+/// let t = Tableau::new("heun_euler", 2, vec![vec![0.0, 0.0], vec![1.0, 0.0]],
+///                      vec![0.5, 0.5], vec![0.0, 1.0]).unwrap()
+///     .with_embedded(vec![1.0, 0.0], 1).unwrap();
+/// let pair = std::sync::Arc::new(EmbeddedPair::new(t).unwrap());
+/// let m = EmbeddedRk::from_pair(pair, 2);
+/// assert_eq!(AdaptiveStepper::<ode::problems::VanDerPol>::error_order(&m), 2);
+/// ```
+#[derive(Debug, Clone)]
+pub struct EmbeddedPair {
+    tableau: Tableau,
+    rows: Vec<Vec<(usize, f64)>>,
+    weights: Vec<(usize, f64)>,
+    fsal: bool,
+    estimate: Estimate,
+    dense: Dense,
+    error_order: u32,
+    dense_order: u32,
+    /// Exponent m of the automatic initial step's (0.01/max(d₁, d₂))^(1/m).
+    initial_step_order: u32,
+    /// Stage slots beyond the tableau's (DOP853's dense stages, a
+    /// non-FSAL Hermite pair's f(tₙ₊₁, yₙ₊₁)).
+    extra_stages: usize,
+    controller: ControllerConfig,
+    builtin: Option<Builtin>,
+}
+
+impl EmbeddedPair {
+    /// A pair from an explicit tableau with embedded weights, with the cubic
+    /// Hermite continuous extension. Errors: the tableau is not explicit or
+    /// has no embedded weights ([`OdeError::InvalidTableau`]).
+    pub fn new(tableau: Tableau) -> Result<Self, OdeError> {
+        let bad = |reason: &str| OdeError::InvalidTableau {
+            id: tableau.id().to_string(),
+            reason: reason.into(),
+        };
+        if !tableau.is_explicit() {
+            return Err(bad(
+                "A is not strictly lower triangular: an explicit pair is needed",
+            ));
+        }
+        let Some((b_hat, p_hat)) = tableau.embedded() else {
+            return Err(bad("no embedded weights b̂ for an error estimate"));
+        };
+        let diff: Vec<(usize, f64)> = tableau
+            .b()
+            .iter()
+            .zip(b_hat)
+            .enumerate()
+            .map(|(i, (b, bh))| (i, b - bh))
+            .filter(|(_, d)| *d != 0.0)
+            .collect();
+        let s = tableau.stages();
+        let fsal = tableau.c()[s - 1] == 1.0
+            && tableau.b()[s - 1] == 0.0
+            && (0..s).all(|j| tableau.a(s - 1, j) == tableau.b()[j]);
+        let p = tableau.order();
+        Ok(EmbeddedPair {
+            rows: tableau.lower_nonzeros(),
+            weights: tableau.nonzero_weights(),
+            fsal,
+            estimate: Estimate::Embedded(diff),
+            dense: Dense::Hermite,
+            error_order: p.min(p_hat) + 1,
+            dense_order: p.min(3),
+            initial_step_order: p + 1,
+            extra_stages: usize::from(!fsal),
+            controller: ControllerConfig::default(),
+            builtin: None,
+            tableau,
+        })
+    }
+
+    /// Replace the Hermite extension by the polynomial one
+    /// y(tₙ + θΔt) = yₙ + Δt Σᵢ kᵢ Σₘ Pᵢₘ θᵐ⁺¹ of the given `order`, with
+    /// `coefficients[i] = (Pᵢ₁, Pᵢ₂, …)` for each stage i. Errors
+    /// ([`OdeError::InvalidTableau`]): not one row per stage, rows of
+    /// different or zero length (degree ≤ 15), non-finite entries, or
+    /// Σₘ Pᵢₘ ≠ bᵢ (the interpolant must end on yₙ₊₁).
+    pub fn with_dense_output(
+        mut self,
+        coefficients: Vec<Vec<f64>>,
+        order: u32,
+    ) -> Result<Self, OdeError> {
+        let s = self.tableau.stages();
+        let bad = |reason: String| OdeError::InvalidTableau {
+            id: self.tableau.id().to_string(),
+            reason,
+        };
+        if coefficients.len() != s {
+            return Err(bad(format!(
+                "dense output has {} rows, expected one per stage ({s})",
+                coefficients.len()
+            )));
+        }
+        let deg = coefficients[0].len();
+        if deg == 0 || deg > 15 || coefficients.iter().any(|r| r.len() != deg) {
+            return Err(bad(
+                "dense-output rows must all have the same length, 1 to 15".into(),
+            ));
+        }
+        for (i, row) in coefficients.iter().enumerate() {
+            if row.iter().any(|v| !v.is_finite()) {
+                return Err(bad(format!("non-finite dense-output coefficient in row {i}")));
+            }
+            let sum: f64 = row.iter().sum();
+            let b = self.tableau.b()[i];
+            if (sum - b).abs() > crate::tableau::TABLEAU_TOL * (1.0 + b.abs()) {
+                return Err(bad(format!(
+                    "dense-output row {i} sums to {sum} but b[{i}] = {b}: the interpolant must end on the step's solution"
+                )));
+            }
+        }
+        self.dense = Dense::Poly(coefficients);
+        self.dense_order = order;
+        if !self.fsal {
+            self.extra_stages = 0;
+        }
+        Ok(self)
+    }
+
+    /// The tableau (main weights b, embedded b̂).
+    pub fn tableau(&self) -> &Tableau {
+        &self.tableau
+    }
+
+    /// Bogacki–Shampine 3(2), FSAL, cubic Hermite dense output (`bs3`).
+    pub fn bs3() -> Arc<Self> {
+        static P: OnceLock<Arc<EmbeddedPair>> = OnceLock::new();
+        P.get_or_init(|| {
+            let p = BS3_DENSE.iter().map(|r| r.to_vec()).collect();
+            let mut pair = EmbeddedPair::new(tableaus::bs3())
+                .and_then(|pair| pair.with_dense_output(p, 3))
+                .expect("published BS3 coefficients");
+            pair.builtin = Some(Builtin::Bs3);
+            Arc::new(pair)
+        })
+        .clone()
+    }
+
+    /// Dormand–Prince 5(4), FSAL, Shampine's 4th-order dense output (`dopri5`).
+    pub fn dopri5() -> Arc<Self> {
+        static P: OnceLock<Arc<EmbeddedPair>> = OnceLock::new();
+        P.get_or_init(|| {
+            let p = tableaus::DOPRI5_DENSE.iter().map(|r| r.to_vec()).collect();
+            let mut pair = EmbeddedPair::new(tableaus::dopri5())
+                .and_then(|pair| pair.with_dense_output(p, 4))
+                .expect("published DOPRI5 coefficients");
+            // Hairer's DOPRI5 calls HINIT with IORD = 5, the exponent of its
+            // error estimate, not the book's p + 1 = 6; the peer ode_solvers
+            // Dopri5 does the same (powf(1/5)). That first step saves one
+            // step on the Lorenz benchmark at tol 1e-6 and 1e-8.
+            pair.initial_step_order = 5;
+            pair.builtin = Some(Builtin::Dopri5);
+            Arc::new(pair)
+        })
+        .clone()
+    }
+
+    /// Dormand–Prince 8(5,3) with DOP853's error estimator and its 7th-order
+    /// dense output (`dop853`).
+    pub fn dop853() -> Arc<Self> {
+        static P: OnceLock<Arc<EmbeddedPair>> = OnceLock::new();
+        P.get_or_init(|| {
+            let t = tableaus::dop853();
+            let e5 = DOP853_E5.to_vec();
+            let mut e3: Vec<f64> = t.b()[..12].to_vec();
+            for &(j, v) in DOP853_BHAT3 {
+                e3[j] -= v;
+            }
+            let e3 = e3
+                .into_iter()
+                .enumerate()
+                .filter(|(_, v)| *v != 0.0)
+                .collect();
+            let mut rows: Vec<Vec<(usize, f64)>> = vec![Vec::new(); 3];
+            for &(i, j, v) in DOP853_A.iter().filter(|e| e.0 >= 13) {
+                rows[i - 13].push((j, v));
+            }
+            let mut pair = EmbeddedPair::new(t).expect("published DOP853 coefficients");
+            pair.estimate = Estimate::Dop853 { e5, e3 };
+            pair.dense = Dense::Dop853 { rows };
+            pair.error_order = 8;
+            pair.dense_order = 7;
+            pair.extra_stages = 3;
+            // DOP853's HINIT gets IORD = 8, but this pair keeps the book's
+            // p + 1 = 9: with 8, the loose-tolerance Kepler runs come out more
+            // accurate than tolerance-proportional (fitted slope 0.83, outside
+            // the 1 ± 0.15 of tests/adaptive_accuracy.rs).
+            pair.initial_step_order = 9;
+            pair.builtin = Some(Builtin::Dop853);
+            Arc::new(pair)
+        })
+        .clone()
+    }
+}
+
+/// `self.f::<S, P, ST, N>(args)` for the built-in pair and dimension of
+/// `self` among the compiled instantiations (N = 1…6), `$miss` for any
+/// other: the fixed-size kernels are chosen once per call by one `match`.
+macro_rules! builtin_dispatch {
+    ($self:ident . $f:ident $args:tt else $miss:expr) => {
+        match ($self.pair.builtin, $self.n) {
+            (Some(Builtin::Bs3), 1) => $self.$f::<S, Bs3C, 4, 1> $args,
+            (Some(Builtin::Bs3), 2) => $self.$f::<S, Bs3C, 4, 2> $args,
+            (Some(Builtin::Bs3), 3) => $self.$f::<S, Bs3C, 4, 3> $args,
+            (Some(Builtin::Bs3), 4) => $self.$f::<S, Bs3C, 4, 4> $args,
+            (Some(Builtin::Bs3), 5) => $self.$f::<S, Bs3C, 4, 5> $args,
+            (Some(Builtin::Bs3), 6) => $self.$f::<S, Bs3C, 4, 6> $args,
+            (Some(Builtin::Dopri5), 1) => $self.$f::<S, Dopri5C, 7, 1> $args,
+            (Some(Builtin::Dopri5), 2) => $self.$f::<S, Dopri5C, 7, 2> $args,
+            (Some(Builtin::Dopri5), 3) => $self.$f::<S, Dopri5C, 7, 3> $args,
+            (Some(Builtin::Dopri5), 4) => $self.$f::<S, Dopri5C, 7, 4> $args,
+            (Some(Builtin::Dopri5), 5) => $self.$f::<S, Dopri5C, 7, 5> $args,
+            (Some(Builtin::Dopri5), 6) => $self.$f::<S, Dopri5C, 7, 6> $args,
+            (Some(Builtin::Dop853), 1) => $self.$f::<S, Dop853C, 13, 1> $args,
+            (Some(Builtin::Dop853), 2) => $self.$f::<S, Dop853C, 13, 2> $args,
+            (Some(Builtin::Dop853), 3) => $self.$f::<S, Dop853C, 13, 3> $args,
+            (Some(Builtin::Dop853), 4) => $self.$f::<S, Dop853C, 13, 4> $args,
+            (Some(Builtin::Dop853), 5) => $self.$f::<S, Dop853C, 13, 5> $args,
+            (Some(Builtin::Dop853), 6) => $self.$f::<S, Dop853C, 13, 6> $args,
             _ => $miss,
         }
     };
 }
 
-/// An explicit embedded Runge–Kutta pair: `bs3`, `dopri5` or `dop853`.
+/// Coefficients of a built-in FSAL pair at compile time: with them as
+/// constants the unrolled stage loops drop the zero entries of A (a third
+/// of DOP853's) and fold the products, and small systems pay for the
+/// arithmetic rather than for loads of coefficients.
+trait PairConsts<const ST: usize> {
+    const A: [[f64; ST]; ST];
+    const C: [f64; ST];
+    /// b − b̂ (bs3, dopri5) or DOP853's e₅.
+    const E: [f64; ST];
+    /// DOP853's e₃ (zeros for the others).
+    const E3: [f64; ST];
+    /// DOP853's combined estimate instead of the embedded one.
+    const DOP853: bool;
+}
+
+struct Bs3C;
+impl PairConsts<4> for Bs3C {
+    const A: [[f64; 4]; 4] = BS3_A;
+    const C: [f64; 4] = BS3_C;
+    const E: [f64; 4] = BS3_E;
+    const E3: [f64; 4] = [0.0; 4];
+    const DOP853: bool = false;
+}
+
+struct Dopri5C;
+impl PairConsts<7> for Dopri5C {
+    const A: [[f64; 7]; 7] = DOPRI5_A;
+    const C: [f64; 7] = DOPRI5_C;
+    const E: [f64; 7] = DOPRI5_E;
+    const E3: [f64; 7] = [0.0; 7];
+    const DOP853: bool = false;
+}
+
+struct Dop853C;
+impl PairConsts<13> for Dop853C {
+    const A: [[f64; 13]; 13] = DOP853_A13;
+    const C: [f64; 13] = {
+        let mut c = [0.0; 13];
+        let mut i = 0;
+        while i < 13 {
+            c[i] = DOP853_C[i];
+            i += 1;
+        }
+        c
+    };
+    const E: [f64; 13] = DOP853_E5_FULL;
+    const E3: [f64; 13] = DOP853_E3_FULL;
+    const DOP853: bool = true;
+}
+
+/// An explicit embedded Runge–Kutta pair: `bs3`, `dopri5`, `dop853`, or
+/// any [`EmbeddedPair`].
 ///
 /// Stages kᵢ = f(tₙ + cᵢΔt, yₙ + Δt Σⱼ aᵢⱼkⱼ); the step
 /// yₙ₊₁ = yₙ + Δt Σ bᵢkᵢ is of order p and the embedded
 /// ŷₙ₊₁ = yₙ + Δt Σ b̂ᵢkᵢ of order p̂ < p; their difference estimates the
-/// error of ŷ, and the step continues with y (local extrapolation). The last
-/// stage is f(tₙ₊₁, yₙ₊₁) (FSAL), reused as the next step's first stage, so
-/// an accepted step costs s − 1 evaluations. Stability: R(z) of b, a
-/// polynomial; not A-stable.
+/// error of ŷ, and the step continues with y (local extrapolation). When
+/// the last stage is f(tₙ₊₁, yₙ₊₁) (FSAL) it is reused as the next step's
+/// first stage, so an accepted step costs s − 1 evaluations. Stability: R(z)
+/// of b, a polynomial; not A-stable.
 ///
 /// | id | p(p̂) | stages | evals/step | dense order |
 /// |----|------|--------|------------|-------------|
 /// | `bs3` | 3(2) | 4 | 3 | 3 (Hermite) |
 /// | `dopri5` | 5(4) | 7 | 6 | 4 (Shampine) |
 /// | `dop853` | 8(5,3) | 13 | 12 | 7 (+3 evals when used) |
+///
+/// The workspace (stages and states) is one block allocated in the
+/// constructor; the coefficients are shared.
 ///
 /// ```
 /// use ode::adaptive::{AdaptiveStepper, EmbeddedRk, Tolerances};
@@ -84,215 +377,194 @@ macro_rules! small_dispatch {
 /// ```
 #[derive(Debug, Clone)]
 pub struct EmbeddedRk {
-    tableau: Tableau,
+    pair: Arc<EmbeddedPair>,
     n: usize,
-    rows: Vec<Vec<(usize, f64)>>,
-    weights: Vec<(usize, f64)>,
-    fsal: bool,
-    estimate: Estimate,
-    /// b − b̂ for every stage (zeros included) when the estimate is
-    /// [`Estimate::Embedded`]; the fused small-system attempt reads it.
-    err_weights: Vec<f64>,
-    dense: Dense,
-    error_order: u32,
-    dense_order: u32,
-    /// Exponent m of the automatic initial step's (0.01/max(d₁, d₂))^(1/m).
-    initial_step_order: u32,
-    /// Stage derivatives, stage-major; DOP853 has 3 extra dense stages.
-    k: Vec<f64>,
-    stage: Vec<f64>,
-    /// Start (t₀, y₀) of the current step; k[0] = f(t₀, y₀) when `k0_valid`.
+    /// [k (stage-major, (s + extra)·n) | stage n | y₀ n | y₁ n | poly 7n].
+    buf: Vec<f64>,
+    /// Start t₀ of the current step; k₀ = f(t₀, y₀) when `k0_valid`.
     t0: f64,
-    y0: Vec<f64>,
     k0_valid: bool,
-    /// End of the last accepted step, and y₁ = its solution.
+    /// Size and end of the last step, y₁ its solution.
     h: f64,
     t1: f64,
-    y1: Vec<f64>,
     accepted_pending: bool,
     dense_ready: bool,
-    /// DOP853 interpolation coefficients F₀…F₆ (7n).
-    poly: Vec<f64>,
+    /// A non-FSAL Hermite pair evaluated f(t₁, y₁) into the extra slot.
+    f1_ready: bool,
+}
+
+/// Mutable views of the workspace block.
+struct Parts<'a> {
+    k: &'a mut [f64],
+    stage: &'a mut [f64],
+    y0: &'a mut [f64],
+    y1: &'a mut [f64],
+    poly: &'a mut [f64],
+}
+
+/// The workspace block cut into its parts (`kl` = length of the stages).
+#[inline(always)]
+fn split(buf: &mut [f64], n: usize, kl: usize) -> Parts<'_> {
+    let (k, rest) = buf.split_at_mut(kl);
+    let (stage, rest) = rest.split_at_mut(n);
+    let (y0, rest) = rest.split_at_mut(n);
+    let (y1, poly) = rest.split_at_mut(n);
+    Parts {
+        k,
+        stage,
+        y0,
+        y1,
+        poly,
+    }
 }
 
 impl EmbeddedRk {
-    fn build(
-        tableau: Tableau,
-        estimate: Estimate,
-        dense: Dense,
-        error_order: u32,
-        dense_order: u32,
-        extra_stages: usize,
-        n: usize,
-    ) -> Self {
-        let s = tableau.stages();
-        let (rows, weights) = (tableau.lower_nonzeros(), tableau.nonzero_weights());
-        let fsal = tableau.c()[s - 1] == 1.0
-            && tableau.b()[s - 1] == 0.0
-            && (0..s).all(|j| tableau.a(s - 1, j) == tableau.b()[j]);
-        let mut err_weights = Vec::new();
-        if let Estimate::Embedded(d) = &estimate {
-            err_weights = vec![0.0; s];
-            for &(j, v) in d {
-                err_weights[j] = v;
-            }
-        }
+    /// A stepper for dimension `n` from an explicit tableau with embedded
+    /// weights (Hermite dense output, see [`EmbeddedPair::new`]): the
+    /// public way to run one's own pair adaptively.
+    pub fn new(tableau: Tableau, n: usize) -> Result<Self, OdeError> {
+        Ok(Self::from_pair(Arc::new(EmbeddedPair::new(tableau)?), n))
+    }
+
+    /// A stepper for dimension `n` running `pair`.
+    pub fn from_pair(pair: Arc<EmbeddedPair>, n: usize) -> Self {
+        Self::from_shared(pair, n)
+    }
+
+    pub(crate) fn from_shared(pair: Arc<EmbeddedPair>, n: usize) -> Self {
+        let s = pair.tableau.stages() + pair.extra_stages;
+        let poly = if matches!(pair.dense, Dense::Dop853 { .. }) {
+            7
+        } else {
+            0
+        };
         EmbeddedRk {
-            err_weights,
+            buf: vec![0.0; (s + 3 + poly) * n],
+            pair,
             n,
-            rows,
-            weights,
-            fsal,
-            estimate,
-            dense,
-            error_order,
-            dense_order,
-            initial_step_order: tableau.order() + 1,
-            k: vec![0.0; (s + extra_stages) * n],
-            stage: vec![0.0; n],
             t0: f64::NAN,
-            y0: vec![0.0; n],
             k0_valid: false,
             h: 0.0,
             t1: f64::NAN,
-            y1: vec![0.0; n],
             accepted_pending: false,
             dense_ready: false,
-            poly: vec![0.0; if extra_stages > 0 { 7 * n } else { 0 }],
-            tableau,
+            f1_ready: false,
         }
-    }
-
-    fn embedded_diff(tableau: &Tableau) -> Vec<(usize, f64)> {
-        let (bh, _) = tableau.embedded().expect("pair has embedded weights");
-        tableau
-            .b()
-            .iter()
-            .zip(bh)
-            .enumerate()
-            .map(|(i, (b, bh))| (i, b - bh))
-            .filter(|(_, d)| *d != 0.0)
-            .collect()
     }
 
     /// Bogacki–Shampine 3(2), FSAL, cubic Hermite dense output (`bs3`).
     pub fn bs3(n: usize) -> Self {
-        let t = tableaus::bs3();
-        let d = Self::embedded_diff(&t);
-        let p = BS3_DENSE.iter().map(|r| r.to_vec()).collect();
-        Self::build(t, Estimate::Embedded(d), Dense::Poly(p), 3, 3, 0, n)
+        Self::from_shared(EmbeddedPair::bs3(), n)
     }
 
     /// Dormand–Prince 5(4), FSAL, Shampine's 4th-order dense output (`dopri5`).
     pub fn dopri5(n: usize) -> Self {
-        let t = tableaus::dopri5();
-        let d = Self::embedded_diff(&t);
-        let p = tableaus::DOPRI5_DENSE.iter().map(|r| r.to_vec()).collect();
-        let mut m = Self::build(t, Estimate::Embedded(d), Dense::Poly(p), 5, 4, 0, n);
-        // Hairer's DOPRI5 calls HINIT with IORD = 5, the exponent of its
-        // error estimate, not the book's p + 1 = 6; the peer ode_solvers
-        // Dopri5 does the same (powf(1/5)). That first step saves one
-        // step on the Lorenz benchmark at tol 1e-6 and 1e-8.
-        m.initial_step_order = 5;
-        m
+        Self::from_shared(EmbeddedPair::dopri5(), n)
     }
 
     /// Dormand–Prince 8(5,3) with DOP853's error estimator and its 7th-order
     /// dense output (`dop853`).
     pub fn dop853(n: usize) -> Self {
-        let t = tableaus::dop853();
-        let e5 = DOP853_E5.to_vec();
-        let mut e3: Vec<f64> = t.b()[..12].to_vec();
-        for &(j, v) in DOP853_BHAT3 {
-            e3[j] -= v;
-        }
-        let e3 = e3
-            .into_iter()
-            .enumerate()
-            .filter(|(_, v)| *v != 0.0)
-            .collect();
-        let mut rows: Vec<Vec<(usize, f64)>> = vec![Vec::new(); 3];
-        for &(i, j, v) in DOP853_A.iter().filter(|e| e.0 >= 13) {
-            rows[i - 13].push((j, v));
-        }
-        // DOP853's HINIT gets IORD = 8, but this pair keeps the book's
-        // p + 1 = 9: with 8, the loose-tolerance Kepler runs come out more
-        // accurate than tolerance-proportional (fitted slope 0.83, outside
-        // the 1 ± 0.15 of tests/adaptive_accuracy.rs).
-        Self::build(
-            t,
-            Estimate::Dop853 { e5, e3 },
-            Dense::Dop853 { rows },
-            8,
-            7,
-            3,
-            n,
-        )
+        Self::from_shared(EmbeddedPair::dop853(), n)
     }
 
     /// The tableau (main weights b, embedded b̂).
     pub fn tableau(&self) -> &Tableau {
-        &self.tableau
+        &self.pair.tableau
+    }
+
+    /// The pair this stepper runs.
+    pub fn pair(&self) -> &Arc<EmbeddedPair> {
+        &self.pair
     }
 
     /// `true` if the last stage is f(tₙ₊₁, yₙ₊₁) and is reused.
     pub fn is_fsal(&self) -> bool {
-        self.fsal
+        self.pair.fsal
     }
 
-    /// Compute all stages of a step from (t, y) of size dt into `self.k`
-    /// and the solution into `self.y1`; returns the RHS evaluations made.
+    fn k_len(&self) -> usize {
+        (self.pair.tableau.stages() + self.pair.extra_stages) * self.n
+    }
+
+    #[inline(always)]
+    fn parts(&mut self) -> Parts<'_> {
+        let kl = self.k_len();
+        split(&mut self.buf, self.n, kl)
+    }
+
+    fn y0(&self) -> &[f64] {
+        let o = self.k_len() + self.n;
+        &self.buf[o..o + self.n]
+    }
+
+    fn y1(&self) -> &[f64] {
+        let o = self.k_len() + 2 * self.n;
+        &self.buf[o..o + self.n]
+    }
+
+    /// Decide whether the first stage of a step from (t, y) is already in
+    /// k₀ (FSAL after an accepted step, the Hermite f₁ of a non-FSAL pair,
+    /// or the same start as a rejected attempt), and move it there.
+    #[inline(always)]
+    fn reuse_first_stage(&mut self, t: f64, y: &[f64]) -> bool {
+        let n = self.n;
+        let s = self.pair.tableau.stages();
+        let (fsal, f1_ready) = (self.pair.fsal, self.f1_ready);
+        if self.accepted_pending {
+            self.accepted_pending = false;
+            self.k0_valid = false;
+            self.f1_ready = false;
+            if !(t == self.t1 && y == self.y1()) {
+                return false;
+            }
+            let src = if fsal {
+                s - 1
+            } else if f1_ready {
+                s
+            } else {
+                return false;
+            };
+            let p = self.parts();
+            let (first, rest) = p.k.split_at_mut(src * n);
+            copy_small(&mut first[..n], &rest[..n]);
+            copy_small(p.y0, y);
+            self.t0 = t;
+            self.k0_valid = true;
+            true
+        } else {
+            self.k0_valid && t == self.t0 && y == self.y0()
+        }
+    }
+
+    /// Compute all stages of a step from (t, y) of size dt into k and the
+    /// solution into y₁; returns the RHS evaluations made.
     fn stages<S: OdeSystem + ?Sized>(&mut self, sys: &S, t: f64, dt: f64, y: &[f64]) -> u64 {
         let n = self.n;
         let mut evals = 0;
-        // The first stage is reused when the step starts where the last
-        // accepted one ended (FSAL) or where the last rejected one started.
-        let reuse = if self.accepted_pending {
-            self.accepted_pending = false;
-            self.k0_valid = false;
-            if self.fsal && t == self.t1 && y == self.y1.as_slice() {
-                let s = self.tableau.stages();
-                let (first, rest) = self.k.split_at_mut((s - 1) * n);
-                copy_small(&mut first[..n], &rest[..n]);
-                copy_small(&mut self.y0, y);
-                self.t0 = t;
-                self.k0_valid = true;
-                true
-            } else {
-                false
-            }
-        } else {
-            self.k0_valid && t == self.t0 && y == self.y0.as_slice()
-        };
-        if !reuse {
-            copy_small(&mut self.y0, y);
+        if !self.reuse_first_stage(t, y) {
+            let p = self.parts();
+            copy_small(p.y0, y);
+            sys.rhs(t, y, &mut p.k[..n]);
             self.t0 = t;
-            sys.rhs(t, y, &mut self.k[..n]);
             evals += 1;
             self.k0_valid = true;
         }
-        let s = self.tableau.stages();
+        let s = self.pair.tableau.stages();
         if !self.fixed_kernel(sys, t, dt, y) {
-            let c = self.tableau.c();
+            let kl = self.k_len();
+            let pair = &*self.pair;
+            let c = pair.tableau.c();
+            let p = split(&mut self.buf, n, kl);
             for i in 1..s {
-                let last_fsal = self.fsal && i == s - 1;
-                let (done, rest) = self.k.split_at_mut(i * n);
-                let target: &mut [f64] = if last_fsal {
-                    &mut self.y1
-                } else {
-                    &mut self.stage
-                };
-                combine(target, Some(y), done, &self.rows[i], dt);
+                let last_fsal = pair.fsal && i == s - 1;
+                let (done, rest) = p.k.split_at_mut(i * n);
+                let target: &mut [f64] = if last_fsal { p.y1 } else { p.stage };
+                combine(target, Some(y), &pair.rows[i], done, dt);
                 sys.rhs(t + c[i] * dt, target, &mut rest[..n]);
             }
-            if !self.fsal {
-                self.y1.copy_from_slice(y);
-                for &(i, bi) in &self.weights {
-                    let h = dt * bi;
-                    for (yv, kv) in self.y1.iter_mut().zip(&self.k[i * n..(i + 1) * n]) {
-                        *yv += h * kv;
-                    }
-                }
+            if !pair.fsal {
+                combine(p.y1, Some(y), &pair.weights, p.k, dt);
             }
         }
         evals += s as u64 - 1;
@@ -301,47 +573,42 @@ impl EmbeddedRk {
         evals
     }
 
-    /// Stages 2…s with the stage count S and dimension N known at compile
-    /// time (the FSAL pairs at n ≤ 6): every loop unrolls and the stage
-    /// derivatives stay on the stack until the step is done. Returns `false`
-    /// if (s, n) has no instantiation; the generic path then runs.
+    /// Stages 2…s of a built-in pair with the stage count ST and dimension
+    /// N known at compile time (n ≤ 6): every loop unrolls and the stage
+    /// derivatives stay on the stack until the step is done. Returns
+    /// `false` if there is no instantiation; the generic path then runs.
     #[inline]
     fn fixed_kernel<S: OdeSystem + ?Sized>(&mut self, sys: &S, t: f64, dt: f64, y: &[f64]) -> bool {
-        if !self.fsal {
-            return false;
-        }
-        small_dispatch!(self.kernel(sys, t, dt, y) for [4, 7, 13] else return false);
+        builtin_dispatch!(self.kernel(sys, t, dt, y) else return false);
         true
     }
 
-    fn kernel<S: OdeSystem + ?Sized, const ST: usize, const N: usize>(
+    fn kernel<S: OdeSystem + ?Sized, P: PairConsts<ST>, const ST: usize, const N: usize>(
         &mut self,
         sys: &S,
         t: f64,
         dt: f64,
         y: &[f64],
     ) {
+        let p = self.parts();
         let mut k = [[0.0; N]; ST];
-        k[0].copy_from_slice(&self.k[..N]);
+        k[0].copy_from_slice(&p.k[..N]);
         let mut y0 = [0.0; N];
         y0.copy_from_slice(&y[..N]);
-        let y1 = stage_loop(sys, &self.tableau, t, dt, &y0, &mut k);
-        self.y1[..N].copy_from_slice(&y1);
+        let y1 = stage_loop::<S, P, ST, N>(sys, t, dt, &y0, &mut k);
+        p.y1[..N].copy_from_slice(&y1);
         for (i, ki) in k.iter().enumerate().skip(1) {
-            self.k[i * N..(i + 1) * N].copy_from_slice(ki);
+            p.k[i * N..(i + 1) * N].copy_from_slice(ki);
         }
     }
 
-    /// The whole trial step of an FSAL pair with an embedded estimate
-    /// (`bs3`, `dopri5`) when the stage count ST and dimension N are known
-    /// at compile time (n ≤ 6): first-stage reuse, the stages, the candidate
-    /// and the weighted error norm in one pass with the stage derivatives
-    /// and the error vector on the stack. The arithmetic and its order are
-    /// those of the generic path ([`Self::stages`] then
-    /// [`Self::error_norm`]), so both give the same bits; small systems,
-    /// which dominate adaptive benchmarks, then pay for the arithmetic
-    /// rather than for loops, calls and reloads. Returns `None` if (s, n)
-    /// has no instantiation, else (‖e‖, RHS evaluations).
+    /// The whole trial step of a built-in pair at n ≤ 6: first-stage reuse,
+    /// the stages, the candidate and the error norm in one pass with the
+    /// stage derivatives and error vectors on the stack. The arithmetic and
+    /// its order are those of the generic path ([`Self::stages`] then
+    /// [`Self::error_norm`]) up to the rounding of coefficient products the
+    /// compiler folds, so both take the same steps (`tests/adaptive_fused.rs`).
+    /// Returns `None` if there is no instantiation, else (‖e‖, RHS evaluations).
     #[inline]
     fn fused_attempt<S: OdeSystem + ?Sized>(
         &mut self,
@@ -352,16 +619,11 @@ impl EmbeddedRk {
         y_new: &mut [f64],
         tol: &Tolerances,
     ) -> Option<(f64, u64)> {
-        if !self.fsal || self.err_weights.is_empty() {
-            return None;
-        }
-        Some(small_dispatch!(
-            self.fused(sys, t, dt, y, y_new, tol) for [4, 7] else return None
-        ))
+        Some(builtin_dispatch!(self.fused(sys, t, dt, y, y_new, tol) else return None))
     }
 
     #[allow(clippy::too_many_arguments)]
-    fn fused<S: OdeSystem + ?Sized, const ST: usize, const N: usize>(
+    fn fused<S: OdeSystem + ?Sized, P: PairConsts<ST>, const ST: usize, const N: usize>(
         &mut self,
         sys: &S,
         t: f64,
@@ -374,42 +636,49 @@ impl EmbeddedRk {
         y0.copy_from_slice(&y[..N]);
         let mut k = [[0.0; N]; ST];
         let mut evals = ST as u64 - 1;
+        let (t0, t1, pending, k0_valid) = (self.t0, self.t1, self.accepted_pending, self.k0_valid);
+        let p = self.parts();
         // The same reuse rule as `stages`: after an accepted step, the FSAL
         // stage if this step continues from its end; after a rejection, the
         // first stage if the retry starts from the same point.
-        if self.accepted_pending && t == self.t1 && y0[..] == self.y1[..N] {
-            k[0].copy_from_slice(&self.k[(ST - 1) * N..ST * N]);
-        } else if !self.accepted_pending && self.k0_valid && t == self.t0 && y0[..] == self.y0[..N]
-        {
-            k[0].copy_from_slice(&self.k[..N]);
+        if pending && t == t1 && y0[..] == p.y1[..N] {
+            k[0].copy_from_slice(&p.k[(ST - 1) * N..ST * N]);
+        } else if !pending && k0_valid && t == t0 && y0[..] == p.y0[..N] {
+            k[0].copy_from_slice(&p.k[..N]);
         } else {
             sys.rhs(t, &y0, &mut k[0]);
             evals += 1;
         }
-        self.accepted_pending = false;
-        self.k0_valid = true;
-        self.t0 = t;
-        self.y0[..N].copy_from_slice(&y0);
-        let y1 = stage_loop(sys, &self.tableau, t, dt, &y0, &mut k);
-        let d = &self.err_weights[..ST];
-        let mut e = [0.0; N];
-        for j in 0..ST {
-            let hd = dt * d[j];
-            for m in 0..N {
-                e[m] += hd * k[j][m];
-            }
-        }
-        let (acc, nonfinite) = tol.weighted_sum_sq(&e, &y0, &y1);
-        let err = if nonfinite != 0.0 {
-            f64::INFINITY
+        let y1 = stage_loop::<S, P, ST, N>(sys, t, dt, &y0, &mut k);
+        let err = if P::DOP853 {
+            dop853_norm::<P, ST, N>(tol, dt, &y0, &y1, &k)
         } else {
-            (acc / N as f64).sqrt()
+            let mut e = [0.0; N];
+            for j in 0..ST {
+                if P::E[j] != 0.0 {
+                    let hd = dt * P::E[j];
+                    for m in 0..N {
+                        e[m] += hd * k[j][m];
+                    }
+                }
+            }
+            let (acc, nonfinite) = tol.weighted_sum_sq(&e, &y0, &y1);
+            if nonfinite != 0.0 {
+                f64::INFINITY
+            } else {
+                (acc / N as f64).sqrt()
+            }
         };
         for (i, ki) in k.iter().enumerate() {
-            self.k[i * N..(i + 1) * N].copy_from_slice(ki);
+            p.k[i * N..(i + 1) * N].copy_from_slice(ki);
         }
-        self.y1[..N].copy_from_slice(&y1);
+        p.y1[..N].copy_from_slice(&y1);
+        p.y0[..N].copy_from_slice(&y0);
         y_new[..N].copy_from_slice(&y1);
+        self.accepted_pending = false;
+        self.f1_ready = false;
+        self.k0_valid = true;
+        self.t0 = t;
         self.h = dt;
         self.dense_ready = false;
         (err, evals)
@@ -421,21 +690,28 @@ impl EmbeddedRk {
     #[inline(always)]
     fn error_norm(&mut self, tol: &Tolerances) -> f64 {
         let n = self.n;
-        match &self.estimate {
+        let h = self.h;
+        let kl = self.k_len();
+        let pair = &*self.pair;
+        let p = split(&mut self.buf, n, kl);
+        if n == 0 {
+            return 0.0;
+        }
+        match &pair.estimate {
             Estimate::Embedded(d) => {
-                // e = Δt Σ dⱼ kⱼ by axpys into the free stage buffer, then one
+                // e = Δt Σ dⱼ kⱼ into the free stage buffer, then one
                 // fused pass for the norm and the finiteness of yₙ₊₁.
-                let e = &mut self.stage;
-                combine(e, None, &self.k, d, self.h);
-                let (acc, nonfinite) = tol.weighted_sum_sq(e, &self.y0, &self.y1);
-                if nonfinite != 0.0 || n == 0 {
-                    return if n == 0 { 0.0 } else { f64::INFINITY };
+                p.stage.fill(0.0);
+                combine(p.stage, None, d, p.k, h);
+                let (acc, nonfinite) = tol.weighted_sum_sq(p.stage, p.y0, p.y1);
+                if nonfinite != 0.0 {
+                    return f64::INFINITY;
                 }
                 (acc / n as f64).sqrt()
             }
             Estimate::Dop853 { e5, e3 } => {
-                let (y0, y1, k) = (&self.y0, &self.y1, &self.k);
-                if check_finite(0.0, y1).is_err() {
+                let (y0, y1, k) = (&*p.y0, &*p.y1, &*p.k);
+                if !all_finite(y1) {
                     return f64::INFINITY;
                 }
                 let (mut s5, mut s3) = (0.0, 0.0);
@@ -451,40 +727,135 @@ impl EmbeddedRk {
                     s5 += (a / sc) * (a / sc);
                     s3 += (b / sc) * (b / sc);
                 }
-                if s5 == 0.0 && s3 == 0.0 {
-                    return 0.0;
+                dop853_combine(h, n, s5, s3)
+            }
+        }
+    }
+
+    /// Evaluate whatever the continuous extension needs beyond the step's
+    /// stages: DOP853's three extra stages, or f(t₁, y₁) for a Hermite pair
+    /// without FSAL. Returns the RHS evaluations.
+    fn prepare<S: OdeSystem + ?Sized>(&mut self, sys: &S) -> u64 {
+        if self.dense_ready {
+            return 0;
+        }
+        self.dense_ready = true;
+        let n = self.n;
+        let h = self.h;
+        let t0 = self.t0;
+        let s = self.pair.tableau.stages();
+        let kl = self.k_len();
+        let pair = &*self.pair;
+        let p = split(&mut self.buf, n, kl);
+        match &pair.dense {
+            Dense::Poly(_) => 0,
+            Dense::Hermite => {
+                if pair.fsal {
+                    return 0;
                 }
-                self.h.abs() * s5 / (n as f64 * (s5 + 0.01 * s3)).sqrt()
+                sys.rhs(t0 + h, p.y1, &mut p.k[s * n..(s + 1) * n]);
+                self.f1_ready = true;
+                1
+            }
+            Dense::Dop853 { rows } => {
+                for (r, row) in rows.iter().enumerate() {
+                    let i = 13 + r;
+                    let (done, rest) = p.k.split_at_mut(i * n);
+                    combine(p.stage, Some(p.y0), row, done, h);
+                    sys.rhs(t0 + DOP853_C[i] * h, p.stage, &mut rest[..n]);
+                }
+                let (f, k) = (&mut *p.poly, &*p.k);
+                for i in 0..n {
+                    let dy = p.y1[i] - p.y0[i];
+                    let (f0, f1) = (k[i], k[12 * n + i]);
+                    f[i] = dy;
+                    f[n + i] = h * f0 - dy;
+                    f[2 * n + i] = 2.0 * dy - h * (f1 + f0);
+                    for r in 0..4 {
+                        f[(3 + r) * n + i] = 0.0;
+                    }
+                }
+                for &(r, j, d) in DOP853_D {
+                    let hd = h * d;
+                    for i in 0..n {
+                        f[(3 + r) * n + i] += hd * k[j * n + i];
+                    }
+                }
+                3
             }
         }
     }
 }
 
-/// Stages 2…ST of an explicit tableau with ST and N known at compile time:
-/// kᵢ = f(t + cᵢΔt, y₀ + Δt Σⱼ<ᵢ aᵢⱼ kⱼ) on the stack, k₀ given. Returns the
-/// last stage's argument, which is yₙ₊₁ for an FSAL pair.
+/// err = |Δt| S₅ / sqrt(n (S₅ + 0.01 S₃)), 0 when both sums vanish.
 #[inline(always)]
-fn stage_loop<S: OdeSystem + ?Sized, const ST: usize, const N: usize>(
+fn dop853_combine(h: f64, n: usize, s5: f64, s3: f64) -> f64 {
+    if s5 == 0.0 && s3 == 0.0 {
+        return 0.0;
+    }
+    h.abs() * s5 / (n as f64 * (s5 + 0.01 * s3)).sqrt()
+}
+
+/// DOP853's error norm with the weights at compile time; ∞ for a
+/// non-finite candidate.
+#[inline(always)]
+fn dop853_norm<P: PairConsts<ST>, const ST: usize, const N: usize>(
+    tol: &Tolerances,
+    dt: f64,
+    y0: &[f64; N],
+    y1: &[f64; N],
+    k: &[[f64; N]; ST],
+) -> f64 {
+    if !y1.iter().all(|v| v.is_finite()) {
+        return f64::INFINITY;
+    }
+    let (mut e5, mut e3) = ([0.0; N], [0.0; N]);
+    for j in 0..ST {
+        if P::E[j] != 0.0 {
+            for m in 0..N {
+                e5[m] += P::E[j] * k[j][m];
+            }
+        }
+        if P::E3[j] != 0.0 {
+            for m in 0..N {
+                e3[m] += P::E3[j] * k[j][m];
+            }
+        }
+    }
+    let (mut s5, mut s3) = (0.0, 0.0);
+    for m in 0..N {
+        let sc = tol.scale(m, y0[m], y1[m]);
+        s5 += (e5[m] / sc) * (e5[m] / sc);
+        s3 += (e3[m] / sc) * (e3[m] / sc);
+    }
+    dop853_combine(dt, N, s5, s3)
+}
+
+/// Stages 2…ST of a built-in pair with ST, N and the coefficients known at
+/// compile time: kᵢ = f(t + cᵢΔt, y₀ + Δt Σⱼ<ᵢ aᵢⱼ kⱼ) on the stack, k₀
+/// given; zero aᵢⱼ cost nothing. Returns the last stage's argument, which
+/// is yₙ₊₁ for an FSAL pair.
+#[inline(always)]
+fn stage_loop<S: OdeSystem + ?Sized, P: PairConsts<ST>, const ST: usize, const N: usize>(
     sys: &S,
-    tableau: &Tableau,
     t: f64,
     dt: f64,
     y0: &[f64; N],
     k: &mut [[f64; N]; ST],
 ) -> [f64; N] {
-    // One bounds check per slice instead of one per coefficient.
-    let a = &tableau.a_flat()[..ST * ST];
-    let c = &tableau.c()[..ST];
     let mut last = *y0;
     for i in 1..ST {
         let mut acc = *y0;
         for j in 0..i {
-            let h = dt * a[i * ST + j];
-            for m in 0..N {
-                acc[m] += h * k[j][m];
+            let a = P::A[i][j];
+            if a != 0.0 {
+                let h = dt * a;
+                for m in 0..N {
+                    acc[m] += h * k[j][m];
+                }
             }
         }
-        sys.rhs(t + c[i] * dt, &acc, &mut k[i]);
+        sys.rhs(t + P::C[i] * dt, &acc, &mut k[i]);
         if i == ST - 1 {
             last = acc;
         }
@@ -509,71 +880,27 @@ fn copy_small(dst: &mut [f64], src: &[f64]) {
     }
 }
 
-/// target = base + h Σⱼ aⱼ kⱼ (base 0 if `None`), kⱼ = k[j n..(j+1) n].
-///
-/// Small systems dominate adaptive benchmarks, where loop overhead of
-/// length-n axpys costs more than the arithmetic; for n ≤ 8 the kernel is
-/// instantiated with n known at compile time, so the component loops unroll
-/// and the accumulator lives in registers (see `benches/adaptive.rs`).
-#[inline(always)]
-fn combine(target: &mut [f64], base: Option<&[f64]>, k: &[f64], row: &[(usize, f64)], h: f64) {
-    match target.len() {
-        1 => combine_n::<1>(target, base, k, row, h),
-        2 => combine_n::<2>(target, base, k, row, h),
-        3 => combine_n::<3>(target, base, k, row, h),
-        4 => combine_n::<4>(target, base, k, row, h),
-        5 => combine_n::<5>(target, base, k, row, h),
-        6 => combine_n::<6>(target, base, k, row, h),
-        7 => combine_n::<7>(target, base, k, row, h),
-        8 => combine_n::<8>(target, base, k, row, h),
-        n => {
-            match base {
-                Some(b) => target.copy_from_slice(b),
-                None => target.fill(0.0),
-            }
-            for &(j, a) in row {
-                let ha = h * a;
-                for (t, kv) in target.iter_mut().zip(&k[j * n..(j + 1) * n]) {
-                    *t += ha * kv;
-                }
-            }
-        }
-    }
-}
-
-#[inline(always)]
-fn combine_n<const N: usize>(
-    target: &mut [f64],
-    base: Option<&[f64]>,
-    k: &[f64],
-    row: &[(usize, f64)],
-    h: f64,
-) {
-    let mut acc = [0.0; N];
-    if let Some(b) = base {
-        acc.copy_from_slice(&b[..N]);
-    }
-    for &(j, a) in row {
-        let ha = h * a;
-        let kj = &k[j * N..(j + 1) * N];
-        for c in 0..N {
-            acc[c] += ha * kj[c];
-        }
-    }
-    target[..N].copy_from_slice(&acc);
-}
-
-crate::explicit::explicit_tableau_method!(EmbeddedRk);
+crate::explicit::explicit_tableau_method!(EmbeddedRk, pair.tableau);
 
 impl<S: OdeSystem + ?Sized> AdaptiveStepper<S> for EmbeddedRk {
     fn error_order(&self) -> u32 {
-        self.error_order
+        self.pair.error_order
     }
     fn dense_order(&self) -> u32 {
-        self.dense_order
+        self.pair.dense_order
+    }
+    fn dense_degree(&self) -> u32 {
+        match &self.pair.dense {
+            Dense::Poly(p) => p.first().map_or(1, |r| r.len() as u32),
+            Dense::Dop853 { .. } => 7,
+            Dense::Hermite => 3,
+        }
     }
     fn initial_step_order(&self) -> u32 {
-        self.initial_step_order
+        self.pair.initial_step_order
+    }
+    fn default_controller(&self) -> ControllerConfig {
+        self.pair.controller
     }
     fn dim(&self) -> usize {
         self.n
@@ -582,12 +909,15 @@ impl<S: OdeSystem + ?Sized> AdaptiveStepper<S> for EmbeddedRk {
     fn seed_derivative(&mut self, t: f64, y: &[f64], f: &[f64]) {
         let n = self.n;
         self.accepted_pending = false;
+        self.f1_ready = false;
         self.t0 = t;
-        self.y0.copy_from_slice(y);
-        self.k[..n].copy_from_slice(f);
+        let p = self.parts();
+        p.y0.copy_from_slice(y);
+        p.k[..n].copy_from_slice(f);
         self.k0_valid = true;
     }
 
+    #[inline]
     fn attempt(
         &mut self,
         sys: &S,
@@ -615,7 +945,7 @@ impl<S: OdeSystem + ?Sized> AdaptiveStepper<S> for EmbeddedRk {
             Some(r) => r,
             None => {
                 let evals = self.stages(sys, t, dt, y);
-                copy_small(y_new, &self.y1);
+                copy_small(y_new, self.y1());
                 (self.error_norm(tol), evals)
             }
         };
@@ -635,52 +965,18 @@ impl<S: OdeSystem + ?Sized> AdaptiveStepper<S> for EmbeddedRk {
     }
 
     fn prepare_dense(&mut self, sys: &S) -> StepStats {
-        let Dense::Dop853 { rows } = &self.dense else {
-            return StepStats::default();
-        };
-        if self.dense_ready {
-            return StepStats::default();
-        }
-        let n = self.n;
-        let h = self.h;
-        for (r, row) in rows.iter().enumerate() {
-            let i = 13 + r;
-            let (done, rest) = self.k.split_at_mut(i * n);
-            self.stage.copy_from_slice(&self.y0);
-            for &(j, a) in row {
-                for (st, kv) in self.stage.iter_mut().zip(&done[j * n..(j + 1) * n]) {
-                    *st += h * a * kv;
-                }
-            }
-            sys.rhs(self.t0 + DOP853_C[i] * h, &self.stage, &mut rest[..n]);
-        }
-        let (f, k) = (&mut self.poly, &self.k);
-        for i in 0..n {
-            let dy = self.y1[i] - self.y0[i];
-            let (f0, f1) = (k[i], k[12 * n + i]);
-            f[i] = dy;
-            f[n + i] = h * f0 - dy;
-            f[2 * n + i] = 2.0 * dy - h * (f1 + f0);
-            for r in 0..4 {
-                f[(3 + r) * n + i] = 0.0;
-            }
-        }
-        for &(r, j, d) in DOP853_D {
-            let hd = h * d;
-            for i in 0..n {
-                f[(3 + r) * n + i] += hd * k[j * n + i];
-            }
-        }
-        self.dense_ready = true;
         StepStats {
-            rhs_evals: 3,
+            rhs_evals: self.prepare(sys),
             ..StepStats::default()
         }
     }
 
     fn dense(&self, theta: f64, out: &mut [f64]) {
         let n = self.n;
-        match &self.dense {
+        let s = self.pair.tableau.stages();
+        let k = &self.buf[..self.k_len()];
+        let (y0, y1) = (self.y0(), self.y1());
+        match &self.pair.dense {
             Dense::Poly(p) => {
                 let mut q = [0.0; 16];
                 for (qi, row) in q.iter_mut().zip(p) {
@@ -691,19 +987,33 @@ impl<S: OdeSystem + ?Sized> AdaptiveStepper<S> for EmbeddedRk {
                     }
                     *qi = acc * theta * self.h;
                 }
-                out.copy_from_slice(&self.y0);
+                copy_small(out, y0);
                 for (j, qj) in q.iter().take(p.len()).enumerate() {
                     if *qj != 0.0 {
-                        for (o, kv) in out.iter_mut().zip(&self.k[j * n..(j + 1) * n]) {
+                        for (o, kv) in out.iter_mut().zip(&k[j * n..(j + 1) * n]) {
                             *o += qj * kv;
                         }
                     }
                 }
             }
+            Dense::Hermite => {
+                let last = if self.pair.fsal { s - 1 } else { s };
+                debug_assert!(self.pair.fsal || self.dense_ready, "prepare_dense before dense");
+                super::hermite_cubic(
+                    theta,
+                    self.h,
+                    y0,
+                    &k[..n],
+                    y1,
+                    &k[last * n..(last + 1) * n],
+                    out,
+                );
+            }
             Dense::Dop853 { .. } => {
                 debug_assert!(self.dense_ready, "prepare_dense before dense");
-                let (x, f) = (theta, &self.poly);
-                let x1 = 1.0 - x;
+                let o = self.k_len() + 3 * n;
+                let f = &self.buf[o..o + 7 * n];
+                let (x, x1) = (theta, 1.0 - theta);
                 for i in 0..n {
                     let c = |r: usize| f[r * n + i];
                     let v = c(5) + x * c(6);
@@ -712,7 +1022,7 @@ impl<S: OdeSystem + ?Sized> AdaptiveStepper<S> for EmbeddedRk {
                     let v = c(2) + x1 * v;
                     let v = c(1) + x * v;
                     let v = c(0) + x1 * v;
-                    out[i] = self.y0[i] + x * v;
+                    out[i] = y0[i] + x * v;
                 }
             }
         }
@@ -722,6 +1032,7 @@ impl<S: OdeSystem + ?Sized> AdaptiveStepper<S> for EmbeddedRk {
         self.k0_valid = false;
         self.accepted_pending = false;
         self.dense_ready = false;
+        self.f1_ready = false;
     }
 }
 
@@ -733,7 +1044,7 @@ impl<S: OdeSystem + ?Sized> Stepper<S> for EmbeddedRk {
         check_dim("y", self.n, y.len())?;
         check_dim("system", self.n, sys.dim())?;
         let evals = self.stages(sys, t, dt, y);
-        y.copy_from_slice(&self.y1);
+        y.copy_from_slice(self.y1());
         check_finite(t + dt, y)?;
         self.accepted_pending = true;
         self.t1 = self.t0 + dt;
@@ -744,8 +1055,7 @@ impl<S: OdeSystem + ?Sized> Stepper<S> for EmbeddedRk {
     }
 
     fn reset(&mut self) {
-        self.k0_valid = false;
-        self.accepted_pending = false;
+        AdaptiveStepper::<S>::reset(self);
     }
 }
 
@@ -778,6 +1088,7 @@ mod tests {
             EmbeddedRk::bs3(1),
             EmbeddedRk::dopri5(1),
             EmbeddedRk::dop853(1),
+            EmbeddedRk::new(tableaus::dopri5(), 1).unwrap(),
         ] {
             let mut y1 = [0.0];
             AdaptiveStepper::<Decay>::attempt(&mut m, &Decay, 0.0, 0.2, &[1.0], &mut y1, &tol)
@@ -805,5 +1116,21 @@ mod tests {
         }
         let slope = (errs[0] / errs[1]).log2();
         assert!((slope - 6.0).abs() < 0.3, "local slope {slope}");
+    }
+
+    #[test]
+    fn a_pair_needs_embedded_weights_and_an_explicit_tableau() {
+        assert!(matches!(
+            EmbeddedPair::new(crate::tableau::known::rk4()),
+            Err(OdeError::InvalidTableau { .. })
+        ));
+        let pair = EmbeddedPair::new(tableaus::dopri5()).unwrap();
+        // Σₘ Pᵢₘ must be bᵢ.
+        let mut p: Vec<Vec<f64>> = tableaus::DOPRI5_DENSE.iter().map(|r| r.to_vec()).collect();
+        p[0][0] += 1e-3;
+        assert!(matches!(
+            pair.with_dense_output(p, 4),
+            Err(OdeError::InvalidTableau { .. })
+        ));
     }
 }

@@ -1,14 +1,33 @@
 //! Event location on the dense output (zero crossings of g(t, y)).
 //!
-//! After every accepted step the event functions are sampled on the step's
-//! continuous extension at `samples` equally spaced points, so that two sign
-//! changes inside one step (g returning to its sign before the step ends)
-//! are still seen as long as they are separated by more than Δt/`samples`.
-//! Each bracketed crossing is then located by the Illinois variant of
-//! regula falsi on t ↦ g(t, y(t)), y(t) the dense output, until the
-//! bracket is shorter than `event_tol · max(1, |t|)`. The reported time is
-//! the bracket's end on the far side of the crossing, so after a reset the
-//! same root is not found again.
+//! After every accepted step each event function is followed along the
+//! step's continuous extension y(t) as G(t) = g(t, y(t)), at `samples`
+//! equally spaced points and, at each of them, through its slope G'(t) (a
+//! one-sided difference of G over √ε of the step). A crossing is bracketed
+//! either by a sign change of G between two samples, or by a sign change of
+//! G' there: an extremum inside the interval, which is located (bisection
+//! on the sign of G') far enough to see whether G reaches the other side.
+//! So a g that dips through zero and back between two samples (a ball's
+//! whole flight inside one step) is not missed; only two extrema closer than
+//! Δt/`samples` can hide a pair of zeros.
+//!
+//! Each bracketed crossing is located by the Illinois variant of regula
+//! falsi on G until the bracket is shorter than `event_tol · max(1, |t|)`.
+//! The reported time is the bracket's end on the far side of the crossing,
+//! so after a reset the same root is not found again.
+//!
+//! **Definitions.** A zero of g at the start of the integration (or at the
+//! state an event's reset leaves) is not an event there: crossings are
+//! counted from the sign g takes just after it. An event function that
+//! returns NaN ends the solve with [`OdeError::EventNotFinite`].
+//!
+//! **Accumulating events (Zeno).** When two successive resets of the same
+//! event are closer than [`ZENO_RESOLUTIONS`] times the location resolution
+//! `event_tol · max(1, |t|)`, the events can no longer be told apart (a
+//! bouncing ball coming to rest makes infinitely many bounces before a
+//! finite time); the solve stops there with
+//! [`Status::Zeno`](crate::Status::Zeno) instead of stepping past an
+//! unresolved accumulation point.
 
 use crate::OdeError;
 
@@ -128,17 +147,65 @@ pub struct EventRecord {
     pub y: Vec<f64>,
 }
 
+/// Successive resets of one event closer than this many location
+/// resolutions (`event_tol · max(1, |t|)`) mean the events accumulate.
+pub const ZENO_RESOLUTIONS: f64 = 1e3;
+
 /// Preallocated state of event detection across steps.
 #[derive(Debug)]
 pub(crate) struct EventScanner {
+    /// G at the start of the next step.
     g_left: Vec<f64>,
     g_p: Vec<f64>,
+    d_p: Vec<f64>,
+    /// G just after p (the probe of the slope), used when G(p) = 0.
+    g_p_after: Vec<f64>,
     g_q: Vec<f64>,
+    d_q: Vec<f64>,
     y_q: Vec<f64>,
     /// State at the last located event.
     pub(crate) y_event: Vec<f64>,
+    /// Time of the last reset (or terminal stop) of each event.
+    last_cut: Vec<f64>,
     samples: usize,
     tol: f64,
+    /// The slope's difference step on the current step, √ε (tb − ta).
+    delta: f64,
+}
+
+/// G(t) = g(t, y(t)) on the dense output, NaN an error.
+fn eval_g(
+    e: &Event<'_>,
+    index: usize,
+    t: f64,
+    y: &mut [f64],
+    interp: &mut impl FnMut(f64, &mut [f64]),
+) -> Result<f64, OdeError> {
+    interp(t, y);
+    checked(e, index, t, y)
+}
+
+fn checked(e: &Event<'_>, index: usize, t: f64, y: &[f64]) -> Result<f64, OdeError> {
+    let g = e.value(t, y);
+    if g.is_nan() {
+        return Err(OdeError::EventNotFinite {
+            index,
+            t,
+            value: g,
+        });
+    }
+    Ok(g)
+}
+
+/// −1, 0 or 1.
+fn sign(v: f64) -> f64 {
+    if v > 0.0 {
+        1.0
+    } else if v < 0.0 {
+        -1.0
+    } else {
+        0.0
+    }
 }
 
 impl EventScanner {
@@ -162,28 +229,86 @@ impl EventScanner {
                 allowed: "finite and > 0",
             });
         }
+        // No events, no state buffers: a plain solve allocates less.
+        let m = if n_events > 0 { n } else { 0 };
         Ok(EventScanner {
             g_left: vec![0.0; n_events],
             g_p: vec![0.0; n_events],
+            d_p: vec![0.0; n_events],
+            g_p_after: vec![0.0; n_events],
             g_q: vec![0.0; n_events],
-            // No events, no state buffers: a plain solve allocates less.
-            y_q: vec![0.0; if n_events > 0 { n } else { 0 }],
-            y_event: vec![0.0; if n_events > 0 { n } else { 0 }],
+            d_q: vec![0.0; n_events],
+            y_q: vec![0.0; m],
+            y_event: vec![0.0; m],
+            last_cut: vec![f64::NAN; n_events],
             samples,
             tol,
+            delta: 0.0,
         })
     }
 
-    /// g at the start of the next step.
-    pub(crate) fn init(&mut self, events: &[Event<'_>], t: f64, y: &[f64]) {
-        for (g, e) in self.g_left.iter_mut().zip(events) {
-            *g = e.value(t, y);
+    /// G at the start of the next step (the integration's start, or the
+    /// state a reset left).
+    pub(crate) fn init(&mut self, events: &[Event<'_>], t: f64, y: &[f64]) -> Result<(), OdeError> {
+        for (i, (g, e)) in self.g_left.iter_mut().zip(events).enumerate() {
+            *g = checked(e, i, t, y)?;
         }
+        Ok(())
+    }
+
+    /// Record a reset (or terminal stop) of event `i` at `t`; `true` if it
+    /// follows the previous one of the same event by less than
+    /// [`ZENO_RESOLUTIONS`] location resolutions.
+    pub(crate) fn accumulates(&mut self, i: usize, t: f64) -> bool {
+        let prev = std::mem::replace(&mut self.last_cut[i], t);
+        prev.is_finite() && t - prev <= ZENO_RESOLUTIONS * self.tol * t.abs().max(1.0)
+    }
+
+    /// The slopes G' of every event at `x` in [ta, tb] from the values
+    /// already in `g_p` (`at_p`) or `g_q`: a one-sided difference over
+    /// √ε (tb − ta), inside the step so the dense output is valid there,
+    /// one interpolation for all events. At p it also keeps G just after x.
+    fn slopes(
+        &mut self,
+        events: &[Event<'_>],
+        x: f64,
+        ta: f64,
+        tb: f64,
+        at_p: bool,
+        interp: &mut impl FnMut(f64, &mut [f64]),
+    ) -> Result<(), OdeError> {
+        let delta = 1.5e-8 * (tb - ta);
+        self.delta = delta;
+        let forward = x + delta <= tb;
+        let xs = if forward { x + delta } else { x - delta };
+        if delta > 0.0 {
+            interp(xs, &mut self.y_q);
+        }
+        for (i, e) in events.iter().enumerate() {
+            let g = if at_p { self.g_p[i] } else { self.g_q[i] };
+            let (d, after) = if delta > 0.0 {
+                let gs = checked(e, i, xs, &self.y_q)?;
+                if forward {
+                    ((gs - g) / delta, gs)
+                } else {
+                    ((g - gs) / delta, g)
+                }
+            } else {
+                (0.0, g)
+            };
+            if at_p {
+                self.d_p[i] = d;
+                self.g_p_after[i] = after;
+            } else {
+                self.d_q[i] = d;
+            }
+        }
+        Ok(())
     }
 
     /// Scan the accepted step [ta, tb] with interpolant `interp`. Records
-    /// every located event; returns `Some((t, index))` at the first event that
-    /// is terminal or resets (its state is in `y_event`), else `None`.
+    /// every located event; returns `Some((t, index))` at the first event
+    /// that is terminal or resets (its state is in `y_event`), else `None`.
     pub(crate) fn scan(
         &mut self,
         events: &[Event<'_>],
@@ -191,12 +316,13 @@ impl EventScanner {
         tb: f64,
         interp: &mut impl FnMut(f64, &mut [f64]),
         records: &mut Vec<EventRecord>,
-    ) -> Option<(f64, usize)> {
+    ) -> Result<Option<(f64, usize)>, OdeError> {
         if events.is_empty() {
-            return None;
+            return Ok(None);
         }
         let mut p = ta;
         self.g_p.copy_from_slice(&self.g_left);
+        self.slopes(events, ta, ta, tb, true, interp)?;
         for j in 1..=self.samples {
             let q = if j == self.samples {
                 tb
@@ -204,17 +330,17 @@ impl EventScanner {
                 ta + (tb - ta) * (j as f64 / self.samples as f64)
             };
             interp(q, &mut self.y_q);
-            for (g, e) in self.g_q.iter_mut().zip(events) {
-                *g = e.value(q, &self.y_q);
+            for (i, e) in events.iter().enumerate() {
+                self.g_q[i] = checked(e, i, q, &self.y_q)?;
             }
+            self.slopes(events, q, ta, tb, false, interp)?;
             loop {
                 let mut best: Option<(f64, usize)> = None;
                 for (i, e) in events.iter().enumerate() {
-                    if e.direction.crosses(self.g_p[i], self.g_q[i]) {
-                        let root = self.locate(e, p, self.g_p[i], q, self.g_q[i], interp);
-                        if best.is_none_or(|(bt, _)| root < bt) {
-                            best = Some((root, i));
-                        }
+                    if let Some(root) = self.first_root(e, i, p, q, interp)?
+                        && best.is_none_or(|(bt, _)| root < bt)
+                    {
+                        best = Some((root, i));
                     }
                 }
                 let Some((t_ev, i)) = best else { break };
@@ -225,33 +351,122 @@ impl EventScanner {
                     y: self.y_event.clone(),
                 });
                 if events[i].cuts() {
-                    return Some((t_ev, i));
+                    return Ok(Some((t_ev, i)));
                 }
+                // Continue from the event: every function restarts there.
                 p = t_ev;
-                for (g, e) in self.g_p.iter_mut().zip(events) {
-                    *g = e.value(t_ev, &self.y_event);
+                for (k, e) in events.iter().enumerate() {
+                    self.g_p[k] = checked(e, k, t_ev, &self.y_event)?;
                 }
+                self.slopes(events, t_ev, ta, tb, true, interp)?;
             }
             p = q;
             self.g_p.copy_from_slice(&self.g_q);
+            self.d_p.copy_from_slice(&self.d_q);
+            // G just after a sample only matters where G vanishes there.
+            self.g_p_after.copy_from_slice(&self.g_q);
         }
         self.g_left.copy_from_slice(&self.g_p);
-        None
+        Ok(None)
+    }
+
+    /// The first zero of event `i` in (p, q] in its direction, if any, with
+    /// at most one extremum of G inside.
+    fn first_root(
+        &mut self,
+        e: &Event<'_>,
+        i: usize,
+        p: f64,
+        q: f64,
+        interp: &mut impl FnMut(f64, &mut [f64]),
+    ) -> Result<Option<f64>, OdeError> {
+        let (gp, dp, gq, dq) = (self.g_p[i], self.d_p[i], self.g_q[i], self.d_q[i]);
+        if q <= p {
+            return Ok(None);
+        }
+        // G = 0 at p (the start, or a reset): the sign it takes just after.
+        let (mut a, mut ga) = (p, gp);
+        if gp == 0.0 {
+            ga = self.g_p_after[i];
+            a = p + self.delta;
+            if ga == 0.0 || a >= q {
+                return Ok(None);
+            }
+        }
+        let s = sign(ga);
+        if e.direction.crosses(ga, gq) {
+            return Ok(Some(self.locate(e, i, a, ga, q, gq, interp)?));
+        }
+        if sign(gq) == -s {
+            // A crossing the direction does not count (one extremum at most).
+            return Ok(None);
+        }
+        // Same sign at both ends: a pair of zeros needs an extremum of the
+        // opposite kind (a minimum of a positive G, a maximum of a negative).
+        if !(sign(dp) == -s && sign(dq) == s) {
+            return Ok(None);
+        }
+        let Some((m, gm)) = self.beyond_extremum(e, i, a, q, s, interp)? else {
+            return Ok(None);
+        };
+        if e.direction.crosses(ga, gm) {
+            return Ok(Some(self.locate(e, i, a, ga, m, gm, interp)?));
+        }
+        if e.direction.crosses(gm, gq) {
+            return Ok(Some(self.locate(e, i, m, gm, q, gq, interp)?));
+        }
+        Ok(None)
+    }
+
+    /// A point of (a, b) where G has the sign −s, found by bisection on the
+    /// sign of G' towards the extremum; `None` if the extremum stays on the
+    /// side s to within the location resolution.
+    fn beyond_extremum(
+        &mut self,
+        e: &Event<'_>,
+        i: usize,
+        mut a: f64,
+        mut b: f64,
+        s: f64,
+        interp: &mut impl FnMut(f64, &mut [f64]),
+    ) -> Result<Option<(f64, f64)>, OdeError> {
+        let width = b - a;
+        for _ in 0..100 {
+            if b - a <= self.tol * b.abs().max(1.0) {
+                break;
+            }
+            let m = 0.5 * (a + b);
+            let gm = eval_g(e, i, m, &mut self.y_q, interp)?;
+            if sign(gm) == -s {
+                return Ok(Some((m, gm)));
+            }
+            let delta = (1.5e-8 * width).min(0.25 * (b - a));
+            let gd = eval_g(e, i, m + delta, &mut self.y_q, interp)?;
+            // G moves towards the other side while its slope has sign −s.
+            if sign(gd - gm) == -s {
+                a = m;
+            } else {
+                b = m;
+            }
+        }
+        Ok(None)
     }
 
     /// Illinois regula falsi on [a, b] with g(a), g(b) on opposite sides (or
     /// g(b) = 0); returns the end of the final bracket on b's side.
+    #[allow(clippy::too_many_arguments)]
     fn locate(
         &mut self,
         e: &Event<'_>,
+        i: usize,
         mut a: f64,
         mut ga: f64,
         mut b: f64,
         mut gb: f64,
         interp: &mut impl FnMut(f64, &mut [f64]),
-    ) -> f64 {
+    ) -> Result<f64, OdeError> {
         if gb == 0.0 {
-            return b;
+            return Ok(b);
         }
         let after_positive = gb > 0.0;
         let mut side = 0i8;
@@ -265,10 +480,9 @@ impl EventScanner {
             if !(c > a && c < b) || it >= 60 {
                 c = 0.5 * (a + b);
             }
-            interp(c, &mut self.y_q);
-            let gc = e.value(c, &self.y_q);
+            let gc = eval_g(e, i, c, &mut self.y_q, interp)?;
             if gc == 0.0 {
-                return c;
+                return Ok(c);
             }
             if (gc > 0.0) == after_positive {
                 b = c;
@@ -286,7 +500,7 @@ impl EventScanner {
                 side = 1;
             }
         }
-        b
+        Ok(b)
     }
 }
 
@@ -308,11 +522,59 @@ mod tests {
         // y(t) = t on [0, 1], g = (y − 0.4)(y − 0.6): positive at both ends.
         let ev = [Event::new(|_t, y: &[f64]| (y[0] - 0.4) * (y[0] - 0.6))];
         let mut sc = EventScanner::new(1, 1, 8, 1e-14).unwrap();
-        sc.init(&ev, 0.0, &[0.0]);
+        sc.init(&ev, 0.0, &[0.0]).unwrap();
         let mut recs = Vec::new();
         let mut interp = |t: f64, out: &mut [f64]| out[0] = t;
-        assert!(sc.scan(&ev, 0.0, 1.0, &mut interp, &mut recs).is_none());
+        assert!(sc.scan(&ev, 0.0, 1.0, &mut interp, &mut recs).unwrap().is_none());
         assert_eq!(recs.len(), 2);
         assert!((recs[0].t - 0.4).abs() < 1e-13 && (recs[1].t - 0.6).abs() < 1e-13);
+    }
+
+    /// G(t) = 1 − 100 (t − ½)² + … : a narrow dip below zero strictly
+    /// between two of the 8 samples (at 0.5 ± 0.0125 around the minimum
+    /// at 0.53), found from the slope's sign change.
+    #[test]
+    fn a_dip_between_two_samples_is_bracketed_by_the_slope() {
+        // y(t) = t; g = (y − 0.53)² − 1e-4 < 0 only on (0.52, 0.54),
+        // inside the sample interval (0.5, 0.625).
+        let ev = [Event::new(|_t, y: &[f64]| (y[0] - 0.53).powi(2) - 1e-4)];
+        for samples in [8, 1] {
+            let mut sc = EventScanner::new(1, 1, samples, 1e-14).unwrap();
+            sc.init(&ev, 0.0, &[0.0]).unwrap();
+            let mut recs = Vec::new();
+            let mut interp = |t: f64, out: &mut [f64]| out[0] = t;
+            sc.scan(&ev, 0.0, 1.0, &mut interp, &mut recs).unwrap();
+            assert_eq!(recs.len(), 2, "{samples} samples: {recs:?}");
+            assert!((recs[0].t - 0.52).abs() < 1e-12 && (recs[1].t - 0.54).abs() < 1e-12);
+        }
+    }
+
+    #[test]
+    fn nan_from_an_event_function_is_an_error() {
+        let ev = [Event::new(|t, _y: &[f64]| if t > 0.3 { f64::NAN } else { 1.0 })];
+        let mut sc = EventScanner::new(1, 1, 8, 1e-14).unwrap();
+        sc.init(&ev, 0.0, &[0.0]).unwrap();
+        let mut interp = |t: f64, out: &mut [f64]| out[0] = t;
+        let r = sc.scan(&ev, 0.0, 1.0, &mut interp, &mut Vec::new());
+        assert!(
+            matches!(r, Err(OdeError::EventNotFinite { index: 0, t, .. }) if t > 0.3 && t <= 0.375),
+            "{r:?}"
+        );
+    }
+
+    #[test]
+    fn a_zero_at_the_start_is_not_an_event() {
+        // G(t) = t(0.5 − t): zero at t = 0, positive after, falls through
+        // zero at 0.5; only that falling crossing is an event.
+        for dir in [Direction::Falling, Direction::Both] {
+            let ev = [Event::new(|_t, y: &[f64]| y[0] * (0.5 - y[0])).direction(dir)];
+            let mut sc = EventScanner::new(1, 1, 8, 1e-14).unwrap();
+            sc.init(&ev, 0.0, &[0.0]).unwrap();
+            let mut recs = Vec::new();
+            let mut interp = |t: f64, out: &mut [f64]| out[0] = t;
+            sc.scan(&ev, 0.0, 1.0, &mut interp, &mut recs).unwrap();
+            assert_eq!(recs.len(), 1, "{dir:?}: {recs:?}");
+            assert!((recs[0].t - 0.5).abs() < 1e-12);
+        }
     }
 }

@@ -28,8 +28,9 @@ mod tolerance;
 mod trbdf2;
 
 pub use controller::{ControllerConfig, PiController, initial_step};
-pub use erk::EmbeddedRk;
-pub use events::{Direction, Event, EventRecord};
+pub use driver::Guarded;
+pub use erk::{EmbeddedPair, EmbeddedRk};
+pub use events::{Direction, Event, EventRecord, ZENO_RESOLUTIONS};
 pub use hermite::hermite_cubic;
 pub use newton::NewtonConfig;
 pub use tableaus::{
@@ -41,7 +42,6 @@ pub use trbdf2::TrBdf2;
 
 pub(crate) use events::EventScanner;
 
-use crate::catalog::{Catalog, Family};
 use crate::stepper::{Method, StepStats};
 use crate::{OdeError, OdeSystem};
 
@@ -71,6 +71,28 @@ pub trait AdaptiveStepper<S: OdeSystem + ?Sized>: Method {
     /// Order of the continuous extension (the interpolation error between
     /// steps is O(Δtᵖ⁺¹) locally).
     fn dense_order(&self) -> u32;
+
+    /// An upper bound on the degree in θ of the continuous extension
+    /// [`dense`](Self::dense), which is a polynomial on each step: a
+    /// solution that keeps its dense output ([`crate::Solution::at`])
+    /// samples it at degree + 1 Chebyshev points per step, which reproduces
+    /// it exactly (up to round-off). Default max(dense order, 3), right for
+    /// the cubic Hermite extension; a method whose polynomial has a higher
+    /// degree than its order must say so.
+    fn dense_degree(&self) -> u32 {
+        self.dense_order().max(3)
+    }
+
+    /// The step-size controller this method runs with unless the caller
+    /// sets one: [`ControllerConfig::implicit`] for implicit methods,
+    /// DOPRI5's defaults ([`ControllerConfig::default`]) otherwise.
+    fn default_controller(&self) -> ControllerConfig {
+        if self.is_implicit() {
+            ControllerConfig::implicit(self.error_order())
+        } else {
+            ControllerConfig::default()
+        }
+    }
 
     /// The exponent m in the automatic initial step's
     /// h₁ = (0.01 / max(d₁, d₂))^(1/m) (see [`initial_step`]). Default
@@ -122,29 +144,17 @@ pub trait AdaptiveStepper<S: OdeSystem + ?Sized>: Method {
     fn reset(&mut self);
 }
 
-/// A boxed adaptive stepper over any system, as the catalog returns it.
-pub type DynAdaptive = Box<dyn AdaptiveStepper<dyn OdeSystem>>;
+/// A boxed adaptive stepper over any system, as the catalog returns it
+/// (systems of any lifetime).
+pub type DynAdaptive = Box<dyn for<'a> AdaptiveStepper<dyn OdeSystem + 'a>>;
 
-/// Add the adaptive methods to the catalog: each id appears once among the
-/// fixed-step entries (family [`Family::Adaptive`], run with its main
-/// weights) and once among the adaptive builders.
-pub(crate) fn register(c: &mut Catalog) {
-    c.register("bs3", Family::Adaptive, |n| {
-        Ok(Box::new(EmbeddedRk::bs3(n)))
-    });
-    c.register("dopri5", Family::Adaptive, |n| {
-        Ok(Box::new(EmbeddedRk::dopri5(n)))
-    });
-    c.register("dop853", Family::Adaptive, |n| {
-        Ok(Box::new(EmbeddedRk::dop853(n)))
-    });
-    c.register("trbdf2", Family::Adaptive, |n| Ok(Box::new(TrBdf2::new(n))));
-    c.register("esdirk", Family::Adaptive, |n| {
-        Ok(Box::new(crate::implicit::Dirk::esdirk(n)))
-    });
-    c.register_adaptive("bs3", |n| Ok(Box::new(EmbeddedRk::bs3(n))));
-    c.register_adaptive("dopri5", |n| Ok(Box::new(EmbeddedRk::dopri5(n))));
-    c.register_adaptive("dop853", |n| Ok(Box::new(EmbeddedRk::dop853(n))));
-    c.register_adaptive("trbdf2", |n| Ok(Box::new(TrBdf2::new(n))));
-    c.register_adaptive("esdirk", |n| Ok(Box::new(crate::implicit::Dirk::esdirk(n))));
+/// The adaptive family's catalog entries: `bs3`, `dopri5` and `dop853`
+/// (compiled for the caller's system by [`crate::solve()`]) and `trbdf2`.
+pub fn catalog_entries() -> Vec<crate::Entry> {
+    vec![
+        crate::Entry::pair(EmbeddedPair::bs3()),
+        crate::Entry::pair(EmbeddedPair::dopri5()),
+        crate::Entry::pair(EmbeddedPair::dop853()),
+        crate::Entry::adaptive("trbdf2", |n| Ok(TrBdf2::new(n))).expect("trbdf2 builds"),
+    ]
 }

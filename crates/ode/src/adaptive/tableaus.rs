@@ -13,15 +13,6 @@
 
 use crate::Tableau;
 
-/// Build a full s×s matrix from sparse rows `(i, j, a_ij)`.
-fn dense(s: usize, entries: &[(usize, usize, f64)]) -> Vec<Vec<f64>> {
-    let mut a = vec![vec![0.0; s]; s];
-    for &(i, j, v) in entries {
-        a[i][j] = v;
-    }
-    a
-}
-
 /// Bogacki–Shampine 3(2) (P. Bogacki, L. F. Shampine, *A 3(2) pair of
 /// Runge–Kutta formulas*, Appl. Math. Lett. 2 (1989) 321–325).
 ///
@@ -30,19 +21,28 @@ fn dense(s: usize, entries: &[(usize, usize, f64)]) -> Vec<Vec<f64>> {
 pub fn bs3() -> Tableau {
     static T: std::sync::OnceLock<Tableau> = std::sync::OnceLock::new();
     T.get_or_init(|| {
-        let b = vec![2.0 / 9.0, 1.0 / 3.0, 4.0 / 9.0, 0.0];
-        let a = vec![
-            vec![0.0; 4],
-            vec![0.5, 0.0, 0.0, 0.0],
-            vec![0.0, 0.75, 0.0, 0.0],
-            vec![b[0], b[1], b[2], 0.0],
-        ];
-        Tableau::new("bs3", 3, a, b, vec![0.0, 0.5, 0.75, 1.0])
-            .and_then(|t| t.with_embedded(vec![7.0 / 24.0, 0.25, 1.0 / 3.0, 0.125], 2))
+        Tableau::new("bs3", 3, rows(&BS3_A), BS3_B.to_vec(), BS3_C.to_vec())
+            .and_then(|t| t.with_embedded(BS3_BHAT.to_vec(), 2))
             .expect("published Bogacki–Shampine coefficients satisfy their order conditions")
     })
     .clone()
 }
+
+/// BS3's weights b (order 3; b₄ = 0, FSAL).
+pub(crate) const BS3_B: [f64; 4] = [2.0 / 9.0, 1.0 / 3.0, 4.0 / 9.0, 0.0];
+/// BS3's embedded weights b̂ (order 2).
+pub(crate) const BS3_BHAT: [f64; 4] = [7.0 / 24.0, 0.25, 1.0 / 3.0, 0.125];
+/// BS3's nodes.
+pub(crate) const BS3_C: [f64; 4] = [0.0, 0.5, 0.75, 1.0];
+/// BS3's A with the FSAL row 4 = b.
+pub(crate) const BS3_A: [[f64; 4]; 4] = [
+    [0.0; 4],
+    [0.5, 0.0, 0.0, 0.0],
+    [0.0, 0.75, 0.0, 0.0],
+    [BS3_B[0], BS3_B[1], BS3_B[2], 0.0],
+];
+/// b − b̂, the weights of BS3's error estimate.
+pub(crate) const BS3_E: [f64; 4] = diff(&BS3_B, &BS3_BHAT);
 
 /// The BS3 continuous extension: the cubic Hermite interpolant through
 /// (yₙ, fₙ) and (yₙ₊₁, fₙ₊₁), written on the stages as
@@ -60,54 +60,92 @@ pub const BS3_DENSE: [[f64; 3]; 4] = [
 pub fn dopri5() -> Tableau {
     static T: std::sync::OnceLock<Tableau> = std::sync::OnceLock::new();
     T.get_or_init(|| {
-        let b = [
-            35.0 / 384.0,
-            0.0,
-            500.0 / 1113.0,
-            125.0 / 192.0,
-            -2187.0 / 6784.0,
-            11.0 / 84.0,
-        ];
-        let mut rows = vec![
-            (1, 0, 1.0 / 5.0),
-            (2, 0, 3.0 / 40.0),
-            (2, 1, 9.0 / 40.0),
-            (3, 0, 44.0 / 45.0),
-            (3, 1, -56.0 / 15.0),
-            (3, 2, 32.0 / 9.0),
-            (4, 0, 19372.0 / 6561.0),
-            (4, 1, -25360.0 / 2187.0),
-            (4, 2, 64448.0 / 6561.0),
-            (4, 3, -212.0 / 729.0),
-            (5, 0, 9017.0 / 3168.0),
-            (5, 1, -355.0 / 33.0),
-            (5, 2, 46732.0 / 5247.0),
-            (5, 3, 49.0 / 176.0),
-            (5, 4, -5103.0 / 18656.0),
-        ];
-        rows.extend(b.iter().enumerate().map(|(j, v)| (6, j, *v)));
-        let mut bw = b.to_vec();
-        bw.push(0.0);
-        let b_hat = vec![
-            5179.0 / 57600.0,
-            0.0,
-            7571.0 / 16695.0,
-            393.0 / 640.0,
-            -92097.0 / 339200.0,
-            187.0 / 2100.0,
-            1.0 / 40.0,
-        ];
-        Tableau::new(
-            "dopri5",
-            5,
-            dense(7, &rows),
-            bw,
-            vec![0.0, 0.2, 0.3, 0.8, 8.0 / 9.0, 1.0, 1.0],
-        )
-        .and_then(|t| t.with_embedded(b_hat, 4))
-        .expect("published Dormand–Prince coefficients satisfy their order conditions")
+        Tableau::new("dopri5", 5, rows(&DOPRI5_A), DOPRI5_B.to_vec(), DOPRI5_C.to_vec())
+            .and_then(|t| t.with_embedded(DOPRI5_BHAT.to_vec(), 4))
+            .expect("published Dormand–Prince coefficients satisfy their order conditions")
     })
     .clone()
+}
+
+/// DOPRI5's weights b (order 5; b₇ = 0, FSAL).
+pub(crate) const DOPRI5_B: [f64; 7] = [
+    35.0 / 384.0,
+    0.0,
+    500.0 / 1113.0,
+    125.0 / 192.0,
+    -2187.0 / 6784.0,
+    11.0 / 84.0,
+    0.0,
+];
+/// DOPRI5's embedded weights b̂ (order 4).
+pub(crate) const DOPRI5_BHAT: [f64; 7] = [
+    5179.0 / 57600.0,
+    0.0,
+    7571.0 / 16695.0,
+    393.0 / 640.0,
+    -92097.0 / 339200.0,
+    187.0 / 2100.0,
+    1.0 / 40.0,
+];
+/// DOPRI5's nodes.
+pub(crate) const DOPRI5_C: [f64; 7] = [0.0, 0.2, 0.3, 0.8, 8.0 / 9.0, 1.0, 1.0];
+/// DOPRI5's A with the FSAL row 7 = b.
+pub(crate) const DOPRI5_A: [[f64; 7]; 7] = [
+    [0.0; 7],
+    [1.0 / 5.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+    [3.0 / 40.0, 9.0 / 40.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+    [44.0 / 45.0, -56.0 / 15.0, 32.0 / 9.0, 0.0, 0.0, 0.0, 0.0],
+    [
+        19372.0 / 6561.0,
+        -25360.0 / 2187.0,
+        64448.0 / 6561.0,
+        -212.0 / 729.0,
+        0.0,
+        0.0,
+        0.0,
+    ],
+    [
+        9017.0 / 3168.0,
+        -355.0 / 33.0,
+        46732.0 / 5247.0,
+        49.0 / 176.0,
+        -5103.0 / 18656.0,
+        0.0,
+        0.0,
+    ],
+    DOPRI5_B,
+];
+/// b − b̂, the weights of DOPRI5's error estimate.
+pub(crate) const DOPRI5_E: [f64; 7] = diff(&DOPRI5_B, &DOPRI5_BHAT);
+
+/// `a − b` elementwise, at compile time.
+const fn diff<const S: usize>(a: &[f64; S], b: &[f64; S]) -> [f64; S] {
+    let mut d = [0.0; S];
+    let mut i = 0;
+    while i < S {
+        d[i] = a[i] - b[i];
+        i += 1;
+    }
+    d
+}
+
+/// The rows of a fixed-size matrix as the `Vec`s [`Tableau::new`] takes.
+fn rows<const S: usize>(a: &[[f64; S]; S]) -> Vec<Vec<f64>> {
+    a.iter().map(|r| r.to_vec()).collect()
+}
+
+/// The s×s leading block of a sparse (i, j, aᵢⱼ) list, at compile time.
+const fn sparse_block<const S: usize>(entries: &[(usize, usize, f64)]) -> [[f64; S]; S] {
+    let mut a = [[0.0; S]; S];
+    let mut k = 0;
+    while k < entries.len() {
+        let (i, j, v) = entries[k];
+        if i < S {
+            a[i][j] = v;
+        }
+        k += 1;
+    }
+    a
 }
 
 /// Shampine's continuous extension of Dormand–Prince 5(4) (L. F. Shampine,
@@ -345,26 +383,37 @@ pub const DOP853_D: &[(usize, usize, f64)] = &[
 pub fn dop853() -> Tableau {
     static T: std::sync::OnceLock<Tableau> = std::sync::OnceLock::new();
     T.get_or_init(|| {
-        let s = 13;
-        let mut a = vec![vec![0.0; s]; s];
-        let mut b = vec![0.0; s];
-        for &(i, j, v) in DOP853_A {
-            if i < 12 {
-                a[i][j] = v;
-            } else if i == 12 {
-                b[j] = v;
-                a[12][j] = v;
-            }
-        }
-        let mut b_hat = b.clone();
-        for &(j, e) in DOP853_E5 {
-            b_hat[j] -= e;
-        }
-        Tableau::new("dop853", 8, a, b, DOP853_C[..s].to_vec())
-            .and_then(|t| t.with_embedded(b_hat, 5))
+        let b_hat = diff(&DOP853_B, &DOP853_E5_FULL);
+        Tableau::new("dop853", 8, rows(&DOP853_A13), DOP853_B.to_vec(), DOP853_C[..13].to_vec())
+            .and_then(|t| t.with_embedded(b_hat.to_vec(), 5))
             .expect("published DOP853 coefficients satisfy their order conditions")
     })
     .clone()
+}
+
+/// DOP853 as a 13-stage tableau: its 12 stages and the FSAL row 12 = b.
+pub(crate) const DOP853_A13: [[f64; 13]; 13] = sparse_block::<13>(DOP853_A);
+/// DOP853's weights b (row 12 of its A; b₁₃ = 0).
+pub(crate) const DOP853_B: [f64; 13] = DOP853_A13[12];
+/// DOP853's e₅ over all 13 stages (zeros included).
+pub(crate) const DOP853_E5_FULL: [f64; 13] = spread(DOP853_E5);
+/// DOP853's e₃ = b − b̂₃ over the 12 stages (zero at the FSAL stage).
+pub(crate) const DOP853_E3_FULL: [f64; 13] = {
+    let mut e = diff(&DOP853_B, &spread::<13>(DOP853_BHAT3));
+    e[12] = 0.0;
+    e
+};
+
+/// A sparse (j, vⱼ) list as a full vector, at compile time.
+const fn spread<const S: usize>(entries: &[(usize, f64)]) -> [f64; S] {
+    let mut v = [0.0; S];
+    let mut k = 0;
+    while k < entries.len() {
+        let (j, x) = entries[k];
+        v[j] = x;
+        k += 1;
+    }
+    v
 }
 
 #[cfg(test)]

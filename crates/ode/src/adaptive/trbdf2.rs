@@ -209,15 +209,15 @@ impl TrBdf2 {
     /// use ode::adaptive::TrBdf2;
     /// use ode::nonlinear::LinearChoice;
     /// use ode::problems::{Heat1d, Problem};
-    /// use ode::{Catalog, OdeSystem, Output, Scheme, SolveOptions, solve};
+    /// use ode::{Catalog, Ivp, OdeSystem, Output, Scheme, SolveOptions};
     /// let mut cat = Catalog::standard();
     /// cat.register_adaptive("trbdf2_sparse", |n| {
     ///     Ok(Box::new(TrBdf2::with_linear(n, LinearChoice::SparseLu)?))
     /// });
     /// let p = Heat1d::new(5000); // dense J and W would be 2 × 200 MB
     /// let opts = SolveOptions { output: Output::Final, ..Default::default() };
-    /// let s = solve(&cat, "trbdf2_sparse", &Scheme::adaptive(1e-5, 1e-8), &p, 0.0, 1e-4, &p.y0(), &opts)
-    ///     .unwrap();
+    /// let s = cat.solve(&Ivp::new(&p, (0.0, 1e-4), &p.y0()), "trbdf2_sparse",
+    ///                   Scheme::adaptive(1e-5, 1e-8), &opts).unwrap();
     /// let mut exact = vec![0.0; p.dim()];
     /// assert!(p.exact(1e-4, &mut exact));
     /// assert!((s.y_end[2500] - exact[2500]).abs() < 1e-4);

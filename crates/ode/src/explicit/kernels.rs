@@ -9,7 +9,7 @@ const BLOCK: usize = 1024;
 
 /// Up to this length slicing and vector-loop set-up cost more than the
 /// arithmetic: plain element loops instead.
-const SMALL: usize = 32;
+pub(crate) const SMALL: usize = 32;
 
 /// Terms fused into one pass; longer combinations take several passes of
 /// up to this many terms (the output stays the running sum).

@@ -13,18 +13,21 @@
 /// R(z)), and no explicit method is A-stable (R is a polynomial).
 macro_rules! explicit_tableau_method {
     ($ty:ty) => {
+        $crate::explicit::explicit_tableau_method!($ty, tableau);
+    };
+    ($ty:ty, $($field:ident).+) => {
         impl $crate::stepper::Method for $ty {
             fn id(&self) -> &str {
-                self.tableau.id()
+                self.$($field).+.id()
             }
             fn order(&self) -> u32 {
-                self.tableau.order()
+                self.$($field).+.order()
             }
             fn is_implicit(&self) -> bool {
                 false
             }
             fn stability(&self, z: num_complex::Complex64) -> Option<num_complex::Complex64> {
-                self.tableau.stability(z)
+                self.$($field).+.stability(z)
             }
             fn stability_properties(&self) -> Option<$crate::stepper::StabilityProperties> {
                 Some($crate::stepper::StabilityProperties {
@@ -42,4 +45,18 @@ mod rk;
 mod ssp;
 
 pub use rk::ExplicitRk;
+pub(crate) use rk::ExplicitCoefficients;
 pub use ssp::{SspRk2, SspRk3};
+
+/// The explicit methods' catalog entries, in the order studies list them:
+/// `forward_euler`, `ssp_rk2`, `ssp_rk3` (the lecture's forms) and `rk4`.
+pub fn catalog_entries() -> Vec<crate::Entry> {
+    use crate::tableau::known;
+    let tableau = |t| crate::Entry::tableau(t).expect("built-in tableaus are explicit");
+    vec![
+        tableau(known::forward_euler()),
+        crate::Entry::ssp(2),
+        crate::Entry::ssp(3),
+        tableau(known::rk4()),
+    ]
+}

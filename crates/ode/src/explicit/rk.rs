@@ -1,4 +1,6 @@
-use super::kernels::{accumulate_checked, combine, dt_ok};
+use std::sync::{Arc, OnceLock};
+
+use super::kernels::{SMALL, accumulate_checked, all_finite, combine, dt_ok};
 use crate::error::{check_dim, check_dt, check_finite};
 use crate::stepper::{StepStats, Stepper};
 use crate::tableau::{Tableau, known};
@@ -28,67 +30,122 @@ use crate::{OdeError, OdeSystem};
 /// ```
 #[derive(Debug, Clone)]
 pub struct ExplicitRk {
-    tableau: Tableau,
+    coef: Arc<ExplicitCoefficients>,
     n: usize,
     /// Stage derivatives, stage-major: k[i*n .. (i+1)*n].
     k: Vec<f64>,
+    /// Stage arguments; two of them alternate on the fused path (the hook
+    /// reads one while writing the next).
     stage: Vec<f64>,
+    stage2: Vec<f64>,
+}
+
+/// What an [`ExplicitRk`] needs of its tableau, computed once and shared by
+/// every stepper built from it (a catalog solve clones an `Arc` instead of
+/// a tableau).
+#[derive(Debug, Clone)]
+pub(crate) struct ExplicitCoefficients {
+    tableau: Tableau,
     /// Non-zero entries of each row of A, so sparse tableaus (SSP, RK4) skip
     /// the zeros instead of streaming extra arrays through memory.
     rows: Vec<Vec<(usize, f64)>>,
     weights: Vec<(usize, f64)>,
     /// Set when the tableau is one the fixed-size kernels know.
     known: Option<Known>,
+    /// Every stage's argument is yₙ + Δt aᵢ,ᵢ₋₁ kᵢ₋₁ (one subdiagonal
+    /// entry per row: forward Euler, Heun, RK4, the midpoint rule), so it
+    /// is formed in the same pass that evaluates kᵢ₋₁
+    /// ([`OdeSystem::rhs_axpy`]).
+    chain: bool,
 }
 
-impl ExplicitRk {
-    /// A stepper for a system of dimension `n` from an explicit tableau;
-    /// [`OdeError::InvalidTableau`] if A is not strictly lower triangular.
-    pub fn new(tableau: Tableau, n: usize) -> Result<Self, OdeError> {
+impl ExplicitCoefficients {
+    /// Validate explicitness and precompute the sparse rows.
+    pub(crate) fn new(tableau: Tableau) -> Result<Arc<Self>, OdeError> {
         if !tableau.is_explicit() {
             return Err(OdeError::InvalidTableau {
                 id: tableau.id().to_string(),
                 reason: "A is not strictly lower triangular: the method is implicit".into(),
             });
         }
-        let s = tableau.stages();
         let (rows, weights) = (tableau.lower_nonzeros(), tableau.nonzero_weights());
-        Ok(ExplicitRk {
+        let chain = rows
+            .iter()
+            .enumerate()
+            .skip(1)
+            .all(|(i, r)| r.len() == 1 && r[0].0 == i - 1);
+        Ok(Arc::new(ExplicitCoefficients {
+            known: Known::of(&tableau),
+            rows,
+            weights,
+            chain,
+            tableau,
+        }))
+    }
+
+    /// The tableau.
+    pub(crate) fn tableau(&self) -> &Tableau {
+        &self.tableau
+    }
+}
+
+/// The built-in tableaus' coefficients, computed once per process.
+fn shared(
+    cell: &'static OnceLock<Arc<ExplicitCoefficients>>,
+    t: fn() -> Tableau,
+) -> Arc<ExplicitCoefficients> {
+    cell.get_or_init(|| ExplicitCoefficients::new(t()).expect("built-in tableaus are explicit"))
+        .clone()
+}
+
+impl ExplicitRk {
+    /// A stepper for a system of dimension `n` from an explicit tableau;
+    /// [`OdeError::InvalidTableau`] if A is not strictly lower triangular.
+    pub fn new(tableau: Tableau, n: usize) -> Result<Self, OdeError> {
+        Ok(Self::from_coefficients(ExplicitCoefficients::new(tableau)?, n))
+    }
+
+    pub(crate) fn from_coefficients(coef: Arc<ExplicitCoefficients>, n: usize) -> Self {
+        let s = coef.tableau.stages();
+        let m2 = if coef.chain && s >= 3 && n > SMALL { n } else { 0 };
+        ExplicitRk {
             n,
             k: vec![0.0; s * n],
             stage: vec![0.0; n],
-            rows,
-            weights,
-            known: Known::of(&tableau),
-            tableau,
-        })
+            stage2: vec![0.0; m2],
+            coef,
+        }
     }
 
     /// Forward Euler, yₙ₊₁ = yₙ + Δt f(tₙ, yₙ) (slide "Time discretization").
     /// Order 1; stable for |1 + z| ≤ 1, i.e. Δt < 2/|λ| for real λ < 0.
     pub fn forward_euler(n: usize) -> Self {
-        Self::new(known::forward_euler(), n).expect("explicit")
+        static C: OnceLock<Arc<ExplicitCoefficients>> = OnceLock::new();
+        Self::from_coefficients(shared(&C, known::forward_euler), n)
     }
 
     /// SSP RK2 in tableau form (Heun). Order 2; R(z) = 1 + z + z²/2.
     pub fn ssp_rk2_tableau(n: usize) -> Self {
-        Self::new(known::ssp_rk2(), n).expect("explicit")
+        static C: OnceLock<Arc<ExplicitCoefficients>> = OnceLock::new();
+        Self::from_coefficients(shared(&C, known::ssp_rk2), n)
     }
 
     /// SSP RK3 in tableau form (Shu–Osher). Order 3.
     pub fn ssp_rk3_tableau(n: usize) -> Self {
-        Self::new(known::ssp_rk3(), n).expect("explicit")
+        static C: OnceLock<Arc<ExplicitCoefficients>> = OnceLock::new();
+        Self::from_coefficients(shared(&C, known::ssp_rk3), n)
     }
 
     /// Classic RK4. Order 4; real-axis boundary ≈ −2.785, imaginary-axis
     /// limit 2√2.
     pub fn rk4(n: usize) -> Self {
-        Self::new(known::rk4(), n).expect("explicit")
+        static C: OnceLock<Arc<ExplicitCoefficients>> = OnceLock::new();
+        Self::from_coefficients(shared(&C, known::rk4), n)
     }
 
     /// The tableau this stepper runs.
     pub fn tableau(&self) -> &Tableau {
-        &self.tableau
+        &self.coef.tableau
     }
 
     /// Stage derivative kᵢ from the last step (used by dense output and
@@ -98,7 +155,7 @@ impl ExplicitRk {
     }
 }
 
-crate::explicit::explicit_tableau_method!(ExplicitRk);
+crate::explicit::explicit_tableau_method!(ExplicitRk, coef.tableau);
 
 /// The stored tableaus whose coefficients the fixed-size kernels have as
 /// literals, so the unrolled loops fold their zeros and constants away.
@@ -198,7 +255,7 @@ impl ExplicitRk {
     ) -> Option<bool> {
         macro_rules! dispatch {
             ($($known:ident => $c:ty, $st:literal;)*) => {
-                match (self.known?, self.n) {
+                match (self.coef.known?, self.n) {
                     $(
                         (Known::$known, 1) => self.kernel::<S, $c, $st, 1>(sys, t, dt, y),
                         (Known::$known, 2) => self.kernel::<S, $c, $st, 2>(sys, t, dt, y),
@@ -265,13 +322,7 @@ impl ExplicitRk {
 impl<S: OdeSystem + ?Sized> Stepper<S> for ExplicitRk {
     #[inline]
     fn step(&mut self, sys: &S, t: f64, dt: f64, y: &mut [f64]) -> Result<StepStats, OdeError> {
-        if !dt_ok(dt) {
-            check_dt(dt)?;
-        }
-        let n = self.n;
-        check_dim("y", n, y.len())?;
-        check_dim("system", n, sys.dim())?;
-        let s = self.tableau.stages();
+        self.check(sys, dt, y.len())?;
         let finite = match self.fixed_step(sys, t, dt, y) {
             Some(finite) => finite,
             None => self.generic_step(sys, t, dt, y),
@@ -279,15 +330,68 @@ impl<S: OdeSystem + ?Sized> Stepper<S> for ExplicitRk {
         if !finite {
             check_finite(t + dt, y)?;
         }
-        Ok(StepStats {
-            rhs_evals: s as u64,
-            ..StepStats::default()
-        })
+        Ok(self.stats())
+    }
+
+    /// The state moves from `y` to `y_new` without a copy, and a chain
+    /// tableau's stage arguments (forward Euler's yₙ₊₁ itself) are written
+    /// in the pass that evaluates f (see [`OdeSystem::rhs_axpy`]); the
+    /// result is bitwise that of [`Stepper::step`].
+    #[inline]
+    fn step_into(
+        &mut self,
+        sys: &S,
+        t: f64,
+        dt: f64,
+        y: &[f64],
+        y_new: &mut [f64],
+    ) -> Result<StepStats, OdeError> {
+        self.check(sys, dt, y.len())?;
+        check_dim("y_new", self.n, y_new.len())?;
+        let coef = &*self.coef;
+        let finite = if self.n <= SMALL && coef.known.is_some() {
+            y_new.copy_from_slice(y);
+            match self.fixed_step(sys, t, dt, y_new) {
+                Some(finite) => finite,
+                None => self.generic_step(sys, t, dt, y_new),
+            }
+        } else if coef.chain && coef.tableau.stages() == 1 && self.n > SMALL {
+            // Forward Euler: y_new = y + Δt b₁ f(t, y), f never stored.
+            let b = coef.weights.first().map_or(0.0, |w| w.1);
+            sys.rhs_axpy(t, y, y, dt * b, y_new, None);
+            all_finite(y_new)
+        } else {
+            self.stages(sys, t, dt, y);
+            combine(y_new, Some(y), &self.coef.weights, &self.k, dt);
+            all_finite(y_new)
+        };
+        if !finite {
+            check_finite(t + dt, y_new)?;
+        }
+        Ok(self.stats())
     }
 }
 
 impl ExplicitRk {
-    /// Any tableau and dimension: stage vectors in `self.k`, fused kernels.
+    #[inline(always)]
+    fn check<S: OdeSystem + ?Sized>(&self, sys: &S, dt: f64, len: usize) -> Result<(), OdeError> {
+        if !dt_ok(dt) {
+            check_dt(dt)?;
+        }
+        check_dim("y", self.n, len)?;
+        check_dim("system", self.n, sys.dim())
+    }
+
+    #[inline(always)]
+    fn stats(&self) -> StepStats {
+        StepStats {
+            rhs_evals: self.coef.tableau.stages() as u64,
+            ..StepStats::default()
+        }
+    }
+
+    /// Any tableau and dimension, in place: [`Self::stages`], then
+    /// y += Δt Σ bᵢkᵢ with the finiteness check in the same pass.
     fn generic_step<S: OdeSystem + ?Sized>(
         &mut self,
         sys: &S,
@@ -295,13 +399,38 @@ impl ExplicitRk {
         dt: f64,
         y: &mut [f64],
     ) -> bool {
+        self.stages(sys, t, dt, y);
+        accumulate_checked(y, &self.coef.weights, &self.k, dt)
+    }
+
+    /// Any tableau and dimension: the stage derivatives into `self.k`
+    /// from y (unchanged). Chain tableaus on large states form each stage
+    /// argument in the pass that evaluates the previous stage; others
+    /// combine the argument in a pass of its own (fused kernels).
+    fn stages<S: OdeSystem + ?Sized>(&mut self, sys: &S, t: f64, dt: f64, y: &[f64]) {
         let n = self.n;
-        let s = self.tableau.stages();
-        let c = self.tableau.c();
+        let coef = &*self.coef;
+        let s = coef.tableau.stages();
+        let c = coef.tableau.c();
+        if coef.chain && s >= 2 && n > SMALL {
+            let (mut cur, mut next) = (&mut self.stage, &mut self.stage2);
+            for i in 0..s - 1 {
+                let a = dt * coef.rows[i + 1][0].1;
+                let ki = &mut self.k[i * n..(i + 1) * n];
+                if i == 0 {
+                    sys.rhs_axpy(t, y, y, a, cur, Some(ki));
+                } else {
+                    sys.rhs_axpy(t + c[i] * dt, cur, y, a, next, Some(ki));
+                    std::mem::swap(&mut cur, &mut next);
+                }
+            }
+            sys.rhs(t + c[s - 1] * dt, cur, &mut self.k[(s - 1) * n..s * n]);
+            return;
+        }
         for (i, &ci) in c.iter().enumerate().take(s) {
             let (done, rest) = self.k.split_at_mut(i * n);
             let ki = &mut rest[..n];
-            let row = &self.rows[i];
+            let row = &coef.rows[i];
             if row.is_empty() {
                 sys.rhs(t + ci * dt, y, ki);
                 continue;
@@ -309,7 +438,6 @@ impl ExplicitRk {
             combine(&mut self.stage, Some(y), row, done, dt);
             sys.rhs(t + ci * dt, &self.stage, ki);
         }
-        accumulate_checked(y, &self.weights, &self.k, dt)
     }
 }
 

@@ -4,19 +4,45 @@ use crate::stepper::{StepStats, Stepper};
 use crate::tableau::{Tableau, known};
 use crate::{OdeError, OdeSystem};
 
-/// One forward-Euler step `out = y + dt f(t, y)`, using `f` as scratch.
-fn euler<S: OdeSystem + ?Sized>(
-    sys: &S,
-    t: f64,
-    dt: f64,
+/// One forward-Euler step `out = y + dt f(t, y)` in the pass that
+/// evaluates f (the system's [`OdeSystem::rhs_axpy`]).
+#[inline(always)]
+fn euler<S: OdeSystem + ?Sized>(sys: &S, t: f64, dt: f64, y: &[f64], out: &mut [f64]) {
+    sys.rhs_axpy(t, y, y, dt, out, None);
+}
+
+/// `y[i] = avg(y[i], h[i], f[i])` in blocks checked for finiteness while in L1.
+#[inline(always)]
+fn average_in_place(y: &mut [f64], h: &[f64], f: &[f64], avg: impl Fn(f64, f64, f64) -> f64) -> bool {
+    update_checked(y, |s, blk| {
+        for ((yv, h), f) in blk.iter_mut().zip(&h[s..]).zip(&f[s..]) {
+            *yv = avg(*yv, *h, *f);
+        }
+    })
+}
+
+/// `out[i] = avg(y[i], h[i], f[i])`, the same arithmetic out of place.
+#[inline(always)]
+fn average_into(
     y: &[f64],
-    f: &mut [f64],
     out: &mut [f64],
-) {
-    sys.rhs(t, y, f);
-    for ((o, yv), fv) in out.iter_mut().zip(y).zip(f.iter()) {
-        *o = yv + dt * fv;
+    h: &[f64],
+    f: &[f64],
+    avg: impl Fn(f64, f64, f64) -> f64,
+) -> bool {
+    update_checked(out, |s, blk| {
+        for (((o, yv), h), f) in blk.iter_mut().zip(&y[s..]).zip(&h[s..]).zip(&f[s..]) {
+            *o = avg(*yv, *h, *f);
+        }
+    })
+}
+
+fn checks<S: OdeSystem + ?Sized>(sys: &S, n: usize, dt: f64, len: usize) -> Result<(), OdeError> {
+    if !dt_ok(dt) {
+        check_dt(dt)?;
     }
+    check_dim("y", n, len)?;
+    check_dim("system", n, sys.dim())
 }
 
 /// SSP RK2 as the lecture writes it (slide "2nd Order (Accurate) Runge
@@ -54,25 +80,42 @@ impl SspRk2 {
 
 crate::explicit::explicit_tableau_method!(SspRk2);
 
+/// ỹ₂ = ỹ₁ + Δt f(ỹ₁) is formed inside the average (same roundings,
+/// one pass fewer over memory).
+#[inline(always)]
+fn rk2_avg(dt: f64) -> impl Fn(f64, f64, f64) -> f64 {
+    move |y, y1, f| 0.5 * y + 0.5 * (y1 + dt * f)
+}
+
 impl<S: OdeSystem + ?Sized> Stepper<S> for SspRk2 {
     fn step(&mut self, sys: &S, t: f64, dt: f64, y: &mut [f64]) -> Result<StepStats, OdeError> {
-        if !dt_ok(dt) {
-            check_dt(dt)?;
-        }
-        check_dim("y", self.f.len(), y.len())?;
-        check_dim("system", self.f.len(), sys.dim())?;
-        euler(sys, t, dt, y, &mut self.f, &mut self.y1);
+        checks(sys, self.f.len(), dt, y.len())?;
+        euler(sys, t, dt, y, &mut self.y1);
         sys.rhs(t + dt, &self.y1, &mut self.f);
-        // ỹ₂ = ỹ₁ + Δt f(ỹ₁) is formed inside the average (same roundings,
-        // one pass fewer over memory).
-        let (y1, f) = (&self.y1, &self.f);
-        let ok = update_checked(y, |s, blk| {
-            for ((yv, y1), f) in blk.iter_mut().zip(&y1[s..]).zip(&f[s..]) {
-                *yv = 0.5 * *yv + 0.5 * (y1 + dt * f);
-            }
-        });
-        if !ok {
+        if !average_in_place(y, &self.y1, &self.f, rk2_avg(dt)) {
             check_finite(t + dt, y)?;
+        }
+        Ok(StepStats {
+            rhs_evals: 2,
+            ..StepStats::default()
+        })
+    }
+
+    /// Out of place, bitwise [`Stepper::step`]: the average writes `y_new`.
+    fn step_into(
+        &mut self,
+        sys: &S,
+        t: f64,
+        dt: f64,
+        y: &[f64],
+        y_new: &mut [f64],
+    ) -> Result<StepStats, OdeError> {
+        checks(sys, self.f.len(), dt, y.len())?;
+        check_dim("y_new", y.len(), y_new.len())?;
+        euler(sys, t, dt, y, &mut self.y1);
+        sys.rhs(t + dt, &self.y1, &mut self.f);
+        if !average_into(y, y_new, &self.y1, &self.f, rk2_avg(dt)) {
+            check_finite(t + dt, y_new)?;
         }
         Ok(StepStats {
             rhs_evals: 2,
@@ -117,30 +160,54 @@ impl SspRk3 {
 
 crate::explicit::explicit_tableau_method!(SspRk3);
 
-impl<S: OdeSystem + ?Sized> Stepper<S> for SspRk3 {
-    fn step(&mut self, sys: &S, t: f64, dt: f64, y: &mut [f64]) -> Result<StepStats, OdeError> {
-        if !dt_ok(dt) {
-            check_dt(dt)?;
-        }
-        check_dim("y", self.f.len(), y.len())?;
-        check_dim("system", self.f.len(), sys.dim())?;
-        euler(sys, t, dt, y, &mut self.f, &mut self.y1);
+impl SspRk3 {
+    /// The first two stages: ỹ₁ = y + Δt f(y), then ỹ₁ is overwritten by
+    /// yₙ₊½ = ¾yₙ + ¼(ỹ₁ + Δt f(ỹ₁)) (same roundings as storing ỹ₂, one
+    /// pass fewer over memory), and f ← f(tₙ₊½, yₙ₊½).
+    #[inline(always)]
+    fn stages<S: OdeSystem + ?Sized>(&mut self, sys: &S, t: f64, dt: f64, y: &[f64]) {
+        euler(sys, t, dt, y, &mut self.y1);
         sys.rhs(t + dt, &self.y1, &mut self.f);
-        // ỹ₁ is overwritten by yₙ₊½ = ¾yₙ + ¼(ỹ₁ + Δt f(ỹ₁)), and ỹ₃ is formed
-        // inside the last average: same roundings as storing ỹ₂ and ỹ₃, two
-        // passes fewer over memory.
         for ((h, yv), f) in self.y1.iter_mut().zip(y.iter()).zip(&self.f) {
             *h = 0.75 * yv + 0.25 * (*h + dt * f);
         }
         sys.rhs(t + 0.5 * dt, &self.y1, &mut self.f);
-        let (y1, f) = (&self.y1, &self.f);
-        let ok = update_checked(y, |s, blk| {
-            for ((yv, h), f) in blk.iter_mut().zip(&y1[s..]).zip(&f[s..]) {
-                *yv = *yv / 3.0 + 2.0 / 3.0 * (h + dt * f);
-            }
-        });
-        if !ok {
+    }
+}
+
+/// ỹ₃ is formed inside the last average.
+#[inline(always)]
+fn rk3_avg(dt: f64) -> impl Fn(f64, f64, f64) -> f64 {
+    move |y, h, f| y / 3.0 + 2.0 / 3.0 * (h + dt * f)
+}
+
+impl<S: OdeSystem + ?Sized> Stepper<S> for SspRk3 {
+    fn step(&mut self, sys: &S, t: f64, dt: f64, y: &mut [f64]) -> Result<StepStats, OdeError> {
+        checks(sys, self.f.len(), dt, y.len())?;
+        self.stages(sys, t, dt, y);
+        if !average_in_place(y, &self.y1, &self.f, rk3_avg(dt)) {
             check_finite(t + dt, y)?;
+        }
+        Ok(StepStats {
+            rhs_evals: 3,
+            ..StepStats::default()
+        })
+    }
+
+    /// Out of place, bitwise [`Stepper::step`]: the average writes `y_new`.
+    fn step_into(
+        &mut self,
+        sys: &S,
+        t: f64,
+        dt: f64,
+        y: &[f64],
+        y_new: &mut [f64],
+    ) -> Result<StepStats, OdeError> {
+        checks(sys, self.f.len(), dt, y.len())?;
+        check_dim("y_new", y.len(), y_new.len())?;
+        self.stages(sys, t, dt, y);
+        if !average_into(y, y_new, &self.y1, &self.f, rk3_avg(dt)) {
+            check_finite(t + dt, y_new)?;
         }
         Ok(StepStats {
             rhs_evals: 3,

@@ -19,9 +19,7 @@ pub mod tableaus;
 
 pub use dirk::{Dirk, ImplicitConfig};
 
-use crate::catalog::{Catalog, Family};
-
-/// The ids this module registers in [`Catalog::standard`], in order.
+/// The fixed-step ids this module contributes to [`crate::Catalog::standard`], in order.
 pub const IDS: [&str; 5] = [
     "backward_euler",
     "trapezoidal",
@@ -30,12 +28,17 @@ pub const IDS: [&str; 5] = [
     "sdirk3",
 ];
 
-/// Add the implicit methods to the catalog (default [`ImplicitConfig`]:
-/// modified Newton with dense LU).
-pub(crate) fn register(catalog: &mut Catalog) {
-    for id in IDS {
-        catalog.register(id, Family::Implicit, move |n| {
-            Ok(Box::new(Dirk::by_id(id, n, ImplicitConfig::default())?))
-        });
-    }
+/// The implicit family's catalog entries: the methods of [`IDS`] (default
+/// [`ImplicitConfig`]: modified Newton with dense LU), then the adaptive
+/// `esdirk`.
+pub fn catalog_entries() -> Vec<crate::Entry> {
+    let mut v: Vec<crate::Entry> = IDS
+        .iter()
+        .map(|&id| {
+            crate::Entry::fixed(id, move |n| Dirk::by_id(id, n, ImplicitConfig::default()))
+                .expect("built-in DIRK ids build")
+        })
+        .collect();
+    v.push(crate::Entry::adaptive("esdirk", |n| Ok(Dirk::esdirk(n))).expect("esdirk builds"));
+    v
 }
