@@ -18,7 +18,7 @@ use std::time::Duration;
 use criterion::{Criterion, criterion_group, criterion_main};
 use ode::adaptive::{EmbeddedRk, Tolerances};
 use ode::problems::{Kepler, Lorenz, Problem, VanDerPol};
-use ode::solve::{Output, SolveOptions, solve_adaptive, solve_fixed};
+use ode::solve::{Ivp, Output, SolveOptions, solve_adaptive, solve_fixed};
 use ode::{Counted, ExplicitRk, OdeSystem};
 use ode_solvers::{Dop853, Dopri5, OutputType, Rk4, SVector, System};
 
@@ -94,7 +94,7 @@ fn ours_dopri5<P: OdeSystem>(
         output: Output::Final,
         ..Default::default()
     };
-    let s = solve_adaptive(m, p, 0.0, t1, y0, &tol, &opts).expect("our dopri5 runs");
+    let s = solve_adaptive(m, &Ivp::new(p, (0.0, t1), y0), &tol, &opts).expect("our dopri5 runs");
     (s.y_end, s.stats.work.rhs_evals)
 }
 
@@ -109,7 +109,7 @@ fn ours_rk4<P: OdeSystem>(
         output: Output::Final,
         ..Default::default()
     };
-    let s = solve_fixed(m, p, 0.0, t1, t1 / steps as f64, y0, &opts).expect("our rk4 runs");
+    let s = solve_fixed(m, &Ivp::new(p, (0.0, t1), y0), t1 / steps as f64, &opts).expect("our rk4 runs");
     (s.y_end, s.stats.work.rhs_evals)
 }
 

@@ -32,7 +32,7 @@ use ode::implicit::{Dirk, ImplicitConfig};
 use ode::linear::CgParams;
 use ode::nonlinear::{LinearChoice, NewtonParams};
 use ode::problems::{Brusselator1d, Problem};
-use ode::solve::{Output, SolveOptions, solve_adaptive};
+use ode::solve::{Ivp, Output, SolveOptions, solve_adaptive};
 use ode::{OdeSystem, Stepper};
 
 const DT: f64 = 1e-3;
@@ -329,7 +329,7 @@ fn trbdf2_solve<S: OdeSystem + ?Sized>(
         output: Output::Final,
         ..Default::default()
     };
-    solve_adaptive(m, sys, 0.0, t1, y0, &tol, &opts)
+    solve_adaptive(m, &Ivp::new(sys, (0.0, t1), y0), &tol, &opts)
         .expect("trbdf2 solves")
         .stats
 }

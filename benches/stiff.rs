@@ -21,10 +21,10 @@ use std::time::Duration;
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use diffsol::{MatrixCommon, NalgebraLU, NalgebraMat, OdeBuilder, OdeSolverMethod};
-use ode::adaptive::{Tolerances, TrBdf2};
+use ode::adaptive::{Guarded, Tolerances, TrBdf2};
 use ode::implicit::Dirk;
 use ode::problems::{Problem, Robertson, VanDerPol};
-use ode::solve::{Output, SolveOptions, solve_adaptive};
+use ode::solve::{Ivp, Output, SolveOptions, solve_adaptive};
 use ode::{AdaptiveStepper, Counted};
 
 type M = NalgebraMat<f64>;
@@ -40,7 +40,7 @@ struct Run {
     steps: usize,
 }
 
-fn ours<A: AdaptiveStepper<Counted<&'static dyn Problem>>>(
+fn ours<A: for<'s> AdaptiveStepper<Guarded<'s, Counted<&'static dyn Problem>>>>(
     m: &mut A,
     p: &'static dyn Problem,
     t1: f64,
@@ -53,7 +53,7 @@ fn ours<A: AdaptiveStepper<Counted<&'static dyn Problem>>>(
         ..Default::default()
     };
     let sys = Counted::new(p);
-    let s = solve_adaptive(m, &sys, 0.0, t1, &y0, &tol, &opts).expect("our solve runs");
+    let s = solve_adaptive(m, &Ivp::new(&sys, (0.0, t1), &y0), &tol, &opts).expect("our solve runs");
     Run {
         y: s.y_end,
         rhs: sys.rhs_evals(),

@@ -100,24 +100,11 @@ impl Config {
 
     /// Keep only the methods whose id is in `ids`.
     pub fn filter_methods(&mut self, ids: &[String]) -> Result<(), StudyError> {
-        let mut c = Catalog::empty();
-        for e in self.catalog.entries() {
-            if ids.iter().any(|i| i == &e.id) {
-                let b = e.build.clone();
-                c.register(&e.id, e.family, move |n| b(n));
-            }
-        }
-        for e in self.catalog.adaptive_entries() {
-            if ids.iter().any(|i| i == &e.id) {
-                let b = e.build.clone();
-                c.register_adaptive(&e.id, move |n| b(n));
-            }
-        }
+        self.catalog.retain(|e| ids.iter().any(|i| i == &e.id));
         self.mechanical.retain(|e| ids.iter().any(|i| i == e.id));
-        if c.entries().is_empty() && self.mechanical.is_empty() {
+        if self.catalog.entries().is_empty() && self.mechanical.is_empty() {
             return Err(StudyError::NoMethods(ids.to_vec()));
         }
-        self.catalog = c;
         Ok(())
     }
 }

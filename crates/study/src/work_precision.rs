@@ -24,7 +24,8 @@ use crate::plot::{Axis, Figure, Legend, Page, Series, save_page};
 use crate::report::Section;
 use crate::{Config, StudyError};
 use ode::problems::Problem;
-use ode::{Catalog, OdeSystem, Output, Scheme, SolveOptions, solve};
+use ode::Ivp;
+use ode::{Catalog, OdeSystem, Output, Scheme, SolveOptions};
 
 /// Tolerance of the reference solutions.
 pub const REF_TOL: f64 = 1e-12;
@@ -254,14 +255,14 @@ fn one_point(
     // the time spent is under the budget, so a slow point costs one solve
     // as before and a fast one whose first run was preempted gets retried.
     let start = Instant::now();
-    let r = solve(catalog, method, scheme, &sys, t0, t1, &y0, &opts);
+    let r = catalog.solve(&Ivp::new(&sys, (t0, t1), &y0), method, scheme.clone(), &opts);
     let mut seconds = start.elapsed().as_secs_f64();
     let rhs_evals = sys.rhs.get();
     let (max_runs, budget) = timing;
     let (mut spent, mut runs) = (seconds, 1u32);
     while runs < max_runs && spent < budget {
         let start = Instant::now();
-        let timed = solve(catalog, method, scheme, sys.p.as_ref(), t0, t1, &y0, &opts);
+        let timed = catalog.solve(&Ivp::new(sys.p.as_ref(), (t0, t1), &y0), method, scheme.clone(), &opts);
         let s = start.elapsed().as_secs_f64();
         std::hint::black_box(timed.map(|sol| sol.y_end)).ok();
         seconds = seconds.min(s);

@@ -20,8 +20,9 @@ use crate::{OdeError, OdeSystem};
 
 /// The system as the adaptive driver hands it to a stepper: every call is
 /// forwarded unchanged. After an attempt fails on a non-finite value the
-/// driver arms it, and until a step is accepted again it records the first
-/// derivative f(t, y) that comes out non-finite from a finite y, so a solve
+/// driver arms it, and until a step is accepted again it records the
+/// earliest derivative f(t, y) that comes out non-finite from a finite y,
+/// so a solve
 /// that cannot get past a NaN or ∞ in f ends with [`OdeError::NonFinite`]
 /// naming that t and component, not with a step-size underflow. Unarmed,
 /// it costs one predictable branch per evaluation.
@@ -58,9 +59,13 @@ impl<'s, S: OdeSystem + ?Sized> Guarded<'s, S> {
             .map(|(t, index, value)| OdeError::NonFinite { t, index, value })
     }
 
+    /// Keep the earliest non-finite derivative since arming: the retries
+    /// shrink towards the step's start, so it is the nearest to where f
+    /// stops being finite.
     #[cold]
     fn check(&self, t: f64, y: &[f64], d: &[f64]) {
-        if self.hit.get().is_none() && !all_finite(d) && all_finite(y) {
+        let earlier = self.hit.get().is_none_or(|(th, ..)| t < th);
+        if earlier && !all_finite(d) && all_finite(y) {
             let i = d.iter().position(|v| !v.is_finite()).unwrap_or(0);
             self.hit.set(Some((t, i, d[i])));
         }
@@ -395,6 +400,8 @@ where
             })
         };
         let mut h = restart(t, y, f0, work, stepper, &mut stats)?;
+        // Δt of the last attempt if it came out non-finite.
+        let mut last_nonfinite: Option<f64> = None;
         loop {
             // A remainder at the level of t's rounding is the end, not a step.
             if t1 - t <= 10.0 * f64::EPSILON * t1.abs() {
@@ -415,20 +422,34 @@ where
             }
             if dt.is_nan() || dt < 10.0 * f64::EPSILON * t.abs() || dt < f64::MIN_POSITIVE {
                 // Failing non-finitely down to the smallest step: f itself
-                // is not finite ahead, which no step size can cure.
+                // is not finite ahead, which no step size can cure. The
+                // last attempt may have run before the guard was armed:
+                // repeat it watched to name the culprit.
+                if guard.failure().is_none()
+                    && let Some(d) = last_nonfinite
+                {
+                    guard.arm();
+                    let a = stepper.attempt(sys, t, d, y, y_new, tol)?;
+                    add(&mut stats.work, &a.stats);
+                }
                 return Err(guard
                     .failure()
                     .unwrap_or(OdeError::StepSizeUnderflow { t, dt }));
             }
             let a = stepper.attempt(sys, t, dt, y, y_new, tol)?;
             add(&mut stats.work, &a.stats);
+            last_nonfinite = (!a.err.is_finite()).then_some(dt);
             if !a.err.is_finite() && !guard.armed.get() {
                 // A non-finite attempt: f at the step's start must be
                 // finite (a state the solve reached), else no step can
-                // pass; then watch f for the retries.
+                // pass. Whatever the stepper carried (an FSAL stage, a
+                // Jacobian) may hold the non-finite values: it starts the
+                // retries from the state alone, and f is watched.
                 sys.rhs(t, y, f0);
                 stats.work.rhs_evals += 1;
                 check_finite(t, f0)?;
+                AdaptiveStepper::reset(stepper);
+                stepper.seed_derivative(t, y, f0);
                 guard.arm();
             }
             let (ok, fac) = ctrl.propose(a.err);

@@ -61,15 +61,31 @@ pub type ResetFn<'a> = Box<dyn Fn(f64, &mut [f64]) + 'a>;
 
 /// An event: a zero crossing of g(t, y) in a direction, optionally terminal,
 /// optionally resetting the state (a bounce, a switch) before integration
-/// continues from the event time.
+/// continues from the event time (with step-size selection restarted as at
+/// t₀, since the state jumped).
+///
+/// A ball dropped from 1 m bounces with restitution 0.9 (the lecture's
+/// point–plane response v' = −c_R v, slide "Collision Response"); its
+/// bounces accumulate before t ≈ 8.58 s, where the solve stops with
+/// [`Status::Zeno`](crate::Status::Zeno) instead of letting the ball
+/// fall through the floor (`tests/regress_bouncing_ball.rs` checks the
+/// first 20 bounce times against the closed form):
 ///
 /// ```
-/// use ode::adaptive::{Direction, Event};
-/// // A ball at height y[0] hitting the floor, bouncing with restitution 0.9.
+/// use ode::{Direction, Event, Ivp, Output, Scheme, SolveOptions, Status};
+/// let g = 9.81;
+/// let ball = ode::from_fn(2, |_t, y: &[f64], d: &mut [f64]| { d[0] = y[1]; d[1] = -g; });
 /// let bounce = Event::new(|_t, y: &[f64]| y[0])
 ///     .direction(Direction::Falling)
 ///     .reset(|_t, y: &mut [f64]| y[1] = -0.9 * y[1]);
-/// assert!(!bounce.is_terminal());
+/// let opts = SolveOptions { events: vec![bounce], output: Output::Final, ..Default::default() };
+/// let sol = ode::solve(&Ivp::new(&ball, (0.0, 10.0), &[1.0, 0.0]), "dopri5",
+///                      Scheme::adaptive(1e-9, 1e-9), &opts).unwrap();
+/// let first = (2.0 / g).sqrt();
+/// assert!((sol.events[0].t - first).abs() < 1e-9);
+/// assert_eq!(sol.status, Status::Zeno { event: 0 });
+/// let rest = first * (1.0 + 2.0 * 0.9 / (1.0 - 0.9)); // t₁ + Σ 2 eᵏ V/g
+/// assert!((sol.t_end - rest).abs() < 1e-6 && sol.y_end[0] > -1e-9);
 /// ```
 pub struct Event<'a> {
     g: EventFn<'a>,

@@ -352,6 +352,57 @@ impl OdeSystem for Heat1d {
         }
         d[n - 1] = c * (y[n - 2] - 2.0 * y[n - 1]);
     }
+    /// The stencil and the stage update in one loop: fᵢ is computed with
+    /// the expression of `rhs`, so the result is bitwise the default's.
+    fn rhs_axpy(
+        &self,
+        _t: f64,
+        x: &[f64],
+        base: &[f64],
+        a: f64,
+        out: &mut [f64],
+        dydt: Option<&mut [f64]>,
+    ) {
+        let n = self.n;
+        let c = self.coef;
+        let f_at = |i: usize| match (i, n) {
+            (_, 1) => -2.0 * c * x[0],
+            (0, _) => c * (x[1] - 2.0 * x[0]),
+            _ => c * (x[n - 2] - 2.0 * x[n - 1]),
+        };
+        if n == 0 {
+            return;
+        }
+        let ends: &[usize] = if n == 1 { &[0] } else { &[0, n - 1] };
+        match dydt {
+            Some(d) => {
+                for &i in ends {
+                    let f = f_at(i);
+                    d[i] = f;
+                    out[i] = base[i] + a * f;
+                }
+                if n > 2 {
+                    let stencil = x.windows(3).zip(&base[1..n - 1]);
+                    for ((w, b), (o, di)) in stencil.zip(out[1..n - 1].iter_mut().zip(&mut d[1..n - 1])) {
+                        let f = c * (w[0] - 2.0 * w[1] + w[2]);
+                        *di = f;
+                        *o = b + a * f;
+                    }
+                }
+            }
+            None => {
+                for &i in ends {
+                    out[i] = base[i] + a * f_at(i);
+                }
+                if n > 2 {
+                    let stencil = x.windows(3).zip(&base[1..n - 1]);
+                    for ((w, b), o) in stencil.zip(&mut out[1..n - 1]) {
+                        *o = b + a * (c * (w[0] - 2.0 * w[1] + w[2]));
+                    }
+                }
+            }
+        }
+    }
     fn jacobian(&self, _t: f64, _y: &[f64], j: &mut [f64]) -> bool {
         let n = self.n;
         j.fill(0.0);
