@@ -1,6 +1,6 @@
-//! The fused small-system path of `bs3` and `dopri5` (stages, candidate and
-//! error norm in one pass, used for n ≤ 6) against the generic path (used
-//! for n > 6): a system of m identical copies of a problem has, per copy,
+//! The fused small-system path of the built-in pairs (stages, candidate and
+//! error norm in one pass, used for n ≤ 6) against their path for any n
+//! (used for n > 6): a system of m identical copies of a problem has, per copy,
 //! the same stages and the same RMS error norm up to the rounding of the
 //! sum over components, so both paths must take the same steps and reach
 //! the same state. A wrong coefficient, FSAL reuse or norm on either path
@@ -49,7 +49,7 @@ fn fused_and_generic_paths_take_the_same_steps() {
     let lorenz = Lorenz::standard();
     let vdp = VanDerPol::new(1.0);
     let cases: [(&dyn Problem, f64); 3] = [(&kepler, 6.0), (&lorenz, 2.0), (&vdp, 8.0)];
-    for make in [EmbeddedRk::bs3, EmbeddedRk::dopri5] {
+    for make in [EmbeddedRk::bs3, EmbeddedRk::dopri5, EmbeddedRk::dop853] {
         for (p, t1) in cases {
             let n = p.dim();
             let y0 = p.y0();
@@ -79,6 +79,40 @@ fn fused_and_generic_paths_take_the_same_steps() {
                     }
                 }
             }
+        }
+    }
+}
+
+/// The built-in pairs' compile-time-coefficient kernels against the
+/// tableau-driven path any user pair runs (the same published tableau
+/// through `EmbeddedRk::new`, which knows nothing built in): the same
+/// products summed in the same order, so the same bits, step for step, at
+/// every dimension (fused n ≤ 6 and wide n > 6).
+#[test]
+fn builtin_kernels_give_the_bits_of_the_tableau_path() {
+    let kepler = Kepler::new(0.5);
+    let cases: [(fn(usize) -> EmbeddedRk, ode::Tableau); 2] = [
+        (EmbeddedRk::bs3, ode::adaptive::bs3()),
+        (EmbeddedRk::dopri5, ode::adaptive::dopri5()),
+    ];
+    for (make, tableau) in cases {
+        for m in [1, 3] {
+            let n = 4 * m;
+            let sys = Copies { p: &kepler, m };
+            let y0: Vec<f64> = kepler.y0().iter().copied().cycle().take(n).collect();
+            let tol = Tolerances::new(1e-8, 1e-10, n).unwrap();
+            let opts = SolveOptions {
+                output: Output::Steps,
+                h0: Some(1e-2),
+                ..Default::default()
+            };
+            let problem = ode::Ivp::new(&sys as &dyn OdeSystem, (0.0, 6.0), &y0);
+            let a = solve_adaptive(&mut make(n), &problem, &tol, &opts).unwrap();
+            let mut user = EmbeddedRk::new(tableau.clone(), n).unwrap();
+            let b = solve_adaptive(&mut user, &problem, &tol, &opts).unwrap();
+            assert_eq!(a.t, b.t, "{} n = {n}", tableau.id());
+            assert_eq!(a.y, b.y, "{} n = {n}", tableau.id());
+            assert_eq!(a.stats, b.stats);
         }
     }
 }

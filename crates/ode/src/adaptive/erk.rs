@@ -551,7 +551,7 @@ impl EmbeddedRk {
             self.k0_valid = true;
         }
         let s = self.pair.tableau.stages();
-        if !self.fixed_kernel(sys, t, dt, y) {
+        if !self.fixed_kernel(sys, t, dt, y) && !self.wide_kernel(sys, t, dt, y) {
             let kl = self.k_len();
             let pair = &*self.pair;
             let c = pair.tableau.c();
@@ -571,6 +571,106 @@ impl EmbeddedRk {
         self.h = dt;
         self.dense_ready = false;
         evals
+    }
+
+    /// Stages 2…s of a built-in pair at any dimension with the
+    /// coefficients known at compile time: each stage's argument is one
+    /// pass over the components with the sum over earlier stages unrolled
+    /// and its zero terms gone, which vectorises (the peer's fixed-size
+    /// vectors get the same from their type). Bitwise the generic path:
+    /// the same products added in the same order. `false` for a pair that
+    /// is not built in.
+    #[inline]
+    fn wide_kernel<S: OdeSystem + ?Sized>(&mut self, sys: &S, t: f64, dt: f64, y: &[f64]) -> bool {
+        match self.pair.builtin {
+            Some(Builtin::Bs3) => self.wide::<S, Bs3C, 4>(sys, t, dt, y),
+            Some(Builtin::Dopri5) => self.wide::<S, Dopri5C, 7>(sys, t, dt, y),
+            Some(Builtin::Dop853) => self.wide::<S, Dop853C, 13>(sys, t, dt, y),
+            None => return false,
+        }
+        true
+    }
+
+    fn wide<S: OdeSystem + ?Sized, P: PairConsts<ST>, const ST: usize>(
+        &mut self,
+        sys: &S,
+        t: f64,
+        dt: f64,
+        y: &[f64],
+    ) {
+        let n = self.n;
+        let kl = self.k_len();
+        let p = split(&mut self.buf, n, kl);
+        macro_rules! stages {
+            ($($i:literal)*) => {$(
+                if $i < ST {
+                    // The FSAL stage's argument is yₙ₊₁.
+                    let target: &mut [f64] = if $i == ST - 1 { &mut *p.y1 } else { &mut *p.stage };
+                    wide_stage::<S, P, ST, $i>(sys, t, dt, y, p.k, target, n);
+                }
+            )*};
+        }
+        stages!(1 2 3 4 5 6 7 8 9 10 11 12);
+    }
+
+    /// The error norm of a built-in pair at any dimension, with its weights
+    /// at compile time; `None` for other pairs. Bitwise
+    /// [`Self::error_norm`].
+    #[inline]
+    fn wide_norm(&self, tol: &Tolerances) -> Option<f64> {
+        Some(match self.pair.builtin? {
+            Builtin::Bs3 => self.wide_norm_of::<Bs3C, 4>(tol),
+            Builtin::Dopri5 => self.wide_norm_of::<Dopri5C, 7>(tol),
+            Builtin::Dop853 => self.wide_norm_of::<Dop853C, 13>(tol),
+        })
+    }
+
+    fn wide_norm_of<P: PairConsts<ST>, const ST: usize>(&self, tol: &Tolerances) -> f64 {
+        let n = self.n;
+        if n == 0 {
+            return 0.0;
+        }
+        let k = &self.buf[..ST * n];
+        let ks: [&[f64]; ST] = std::array::from_fn(|j| &k[j * n..(j + 1) * n]);
+        let (y0, y1) = (&self.y0()[..n], &self.y1()[..n]);
+        let h = self.h;
+        let (mut s5, mut s3, mut probe) = (0.0, 0.0, 0.0);
+        for m in 0..n {
+            let sc = tol.scale(m, y0[m], y1[m]);
+            if P::DOP853 {
+                let (mut a, mut b) = (0.0, 0.0);
+                for j in 0..ST {
+                    if P::E[j] != 0.0 {
+                        a += P::E[j] * ks[j][m];
+                    }
+                }
+                for j in 0..ST {
+                    if P::E3[j] != 0.0 {
+                        b += P::E3[j] * ks[j][m];
+                    }
+                }
+                s5 += (a / sc) * (a / sc);
+                s3 += (b / sc) * (b / sc);
+            } else {
+                let mut e = 0.0;
+                for j in 0..ST {
+                    if P::E[j] != 0.0 {
+                        e += (h * P::E[j]) * ks[j][m];
+                    }
+                }
+                let r = e / sc;
+                s5 += r * r;
+            }
+            probe += y1[m] * 0.0;
+        }
+        if probe != 0.0 {
+            return f64::INFINITY;
+        }
+        if P::DOP853 {
+            dop853_combine(h, n, s5, s3)
+        } else {
+            (s5 / n as f64).sqrt()
+        }
     }
 
     /// Stages 2…s of a built-in pair with the stage count ST and dimension
@@ -787,6 +887,35 @@ impl EmbeddedRk {
     }
 }
 
+/// Stage I of a built-in pair over n components: target = y + Σⱼ<I (Δt aᵢⱼ) kⱼ
+/// with I and the coefficients constants (the sum unrolls, zero terms
+/// vanish, the component loop vectorises), then k_I = f(t + c_I Δt, target).
+#[inline(always)]
+fn wide_stage<S: OdeSystem + ?Sized, P: PairConsts<ST>, const ST: usize, const I: usize>(
+    sys: &S,
+    t: f64,
+    dt: f64,
+    y: &[f64],
+    k: &mut [f64],
+    target: &mut [f64],
+    n: usize,
+) {
+    let (done, rest) = k.split_at_mut(I * n);
+    let ks: [&[f64]; I] = std::array::from_fn(|j| &done[j * n..(j + 1) * n]);
+    let w: [f64; I] = std::array::from_fn(|j| dt * P::A[I][j]);
+    let (y, target) = (&y[..n], &mut target[..n]);
+    for m in 0..n {
+        let mut acc = y[m];
+        for j in 0..I {
+            if P::A[I][j] != 0.0 {
+                acc += w[j] * ks[j][m];
+            }
+        }
+        target[m] = acc;
+    }
+    sys.rhs(t + P::C[I] * dt, target, &mut rest[..n]);
+}
+
 /// err = |Δt| S₅ / sqrt(n (S₅ + 0.01 S₃)), 0 when both sums vanish.
 #[inline(always)]
 fn dop853_combine(h: f64, n: usize, s5: f64, s3: f64) -> f64 {
@@ -946,7 +1075,11 @@ impl<S: OdeSystem + ?Sized> AdaptiveStepper<S> for EmbeddedRk {
             None => {
                 let evals = self.stages(sys, t, dt, y);
                 copy_small(y_new, self.y1());
-                (self.error_norm(tol), evals)
+                let e = match self.wide_norm(tol) {
+                    Some(e) => e,
+                    None => self.error_norm(tol),
+                };
+                (e, evals)
             }
         };
         let err = if e.is_nan() { f64::INFINITY } else { e };

@@ -88,6 +88,7 @@ impl OdeSystem for Brusselator1d {
     fn dim(&self) -> usize {
         2 * self.n
     }
+    #[inline]
     fn rhs(&self, _t: f64, y: &[f64], d: &mut [f64]) {
         let n = self.n;
         let c = self.coef();

@@ -46,6 +46,7 @@ impl OdeSystem for LinearScalar {
     fn dim(&self) -> usize {
         1
     }
+    #[inline]
     fn rhs(&self, _t: f64, y: &[f64], dydt: &mut [f64]) {
         dydt[0] = self.lambda * y[0];
     }
@@ -108,6 +109,7 @@ impl OdeSystem for LinearComplex {
     fn dim(&self) -> usize {
         2
     }
+    #[inline]
     fn rhs(&self, _t: f64, y: &[f64], d: &mut [f64]) {
         d[0] = self.re * y[0] - self.im * y[1];
         d[1] = self.im * y[0] + self.re * y[1];
@@ -170,6 +172,7 @@ impl OdeSystem for HarmonicOscillator {
     fn dim(&self) -> usize {
         2
     }
+    #[inline]
     fn rhs(&self, _t: f64, y: &[f64], d: &mut [f64]) {
         d[0] = y[1];
         d[1] = -self.omega * self.omega * y[0];
@@ -236,6 +239,7 @@ impl OdeSystem for DampedOscillator {
     fn dim(&self) -> usize {
         2
     }
+    #[inline]
     fn rhs(&self, _t: f64, y: &[f64], d: &mut [f64]) {
         let w = self.omega;
         d[0] = y[1];
@@ -335,6 +339,7 @@ impl OdeSystem for Heat1d {
     fn dim(&self) -> usize {
         self.n
     }
+    #[inline]
     fn rhs(&self, _t: f64, y: &[f64], d: &mut [f64]) {
         let n = self.n;
         let c = self.coef;

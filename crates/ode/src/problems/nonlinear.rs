@@ -42,6 +42,7 @@ impl OdeSystem for RiccatiManufactured {
     fn dim(&self) -> usize {
         1
     }
+    #[inline]
     fn rhs(&self, t: f64, y: &[f64], d: &mut [f64]) {
         d[0] = -y[0] * y[0] + Self::forcing(t);
     }
@@ -109,6 +110,7 @@ impl OdeSystem for VanDerPol {
     fn dim(&self) -> usize {
         2
     }
+    #[inline]
     fn rhs(&self, _t: f64, y: &[f64], d: &mut [f64]) {
         d[0] = y[1];
         d[1] = self.mu * (1.0 - y[0] * y[0]) * y[1] - y[0];
@@ -175,6 +177,7 @@ impl OdeSystem for Lorenz {
     fn dim(&self) -> usize {
         3
     }
+    #[inline]
     fn rhs(&self, _t: f64, y: &[f64], d: &mut [f64]) {
         d[0] = self.sigma * (y[1] - y[0]);
         d[1] = y[0] * (self.rho - y[2]) - y[1];
@@ -268,6 +271,7 @@ impl OdeSystem for Kepler {
     fn dim(&self) -> usize {
         4
     }
+    #[inline]
     fn rhs(&self, _t: f64, y: &[f64], d: &mut [f64]) {
         let r2 = y[0] * y[0] + y[1] * y[1];
         let r3 = r2 * r2.sqrt();
@@ -362,6 +366,7 @@ impl OdeSystem for Robertson {
     fn dim(&self) -> usize {
         3
     }
+    #[inline]
     fn rhs(&self, _t: f64, y: &[f64], d: &mut [f64]) {
         let a = Self::K1 * y[0];
         let b = Self::K3 * y[1] * y[2];
