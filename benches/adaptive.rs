@@ -106,11 +106,15 @@ impl OdeSystem for Chain {
         let (x, v) = y.split_at(m);
         let (dx, dv) = d.split_at_mut(m);
         dx.copy_from_slice(v);
-        for i in 0..m {
-            let left = if i > 0 { x[i - 1] } else { 0.0 };
-            let right = if i + 1 < m { x[i + 1] } else { 0.0 };
-            dv[i] = left - 2.0 * x[i] + right;
+        if m == 1 {
+            dv[0] = -2.0 * x[0];
+            return;
         }
+        dv[0] = x[1] - 2.0 * x[0];
+        for (di, w) in dv[1..m - 1].iter_mut().zip(x.windows(3)) {
+            *di = w[0] - 2.0 * w[1] + w[2];
+        }
+        dv[m - 1] = x[m - 2] - 2.0 * x[m - 1];
     }
 }
 

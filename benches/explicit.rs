@@ -1,202 +1,385 @@
-//! Per-step cost of the explicit steppers on y' = Ay, A = tridiag(1, −2, 1)
-//! applied matrix-free (`Heat1d::with_coefficient(n, 1)`), at n = 2 and
-//! n = 10⁶, each beside a hand-written loop doing the same arithmetic.
+//! The explicit steppers on y' = Ay, A = tridiag(1, −2, 1) applied
+//! matrix-free (`Heat1d::with_coefficient(n, 1)`), at n = 2 and n = 10⁶,
+//! beside the strongest hand-written loops, per step and through the
+//! documented entry point `ode::solve`.
 //!
-//! The hand-written loop ("floor") is the method typed out for this one
-//! case: the same right-hand-side calls on the same system (so the stencil
-//! is identical and inlined in both), with each stage's vector update and
-//! the final weighted sum fused into a single pass, no dispatch, no checks.
-//! The stepper is benchmarked through its generic `Stepper<Heat1d>` impl,
-//! i.e. monomorphised as a study with a concrete system would run it.
+//! Floors ("hand loops", the method typed out for this one stencil):
+//! - `fused`: each stage evaluates the stencil and writes the next stage's
+//!   argument (and, for RK4, its derivative) in the same pass, and the last
+//!   stage writes yₙ₊₁, into a second buffer that is swapped with y; forward
+//!   Euler is one pass y_new = y + Δt·Ay. This is the memory-traffic floor of
+//!   a stepper that sees f only through the system.
+//! - `vector`: the same methods written with a separate pass per vector
+//!   operation (f into k, then y += Δt·k), the way a loop over vector
+//!   operations is written.
+//!
+//! Sides: `step` (`Stepper::step`, in place), `step_into` (out of place,
+//! the path `ode::solve` takes, which lets a chain tableau use the system's
+//! fused `rhs_axpy`) and, at n = 10⁶, `solve` (`ode::solve` with
+//! `Scheme::fixed` over 20 steps, against 20 steps of the fused loop with
+//! its two buffers allocated in the timed closure like the solve's).
 //!
 //! Δt = 0.1 keeps z = λΔt ∈ (−0.4, 0) for every eigenvalue, inside every
 //! method's stability interval. At n = 2 each iteration steps a fresh copy
-//! of y₀ (`iter_batched_ref`, copy outside the timing) so repeated steps
-//! cannot decay the state into subnormal numbers; at n = 10⁶ the state is
-//! stepped in place (its mode decays by a factor 1 − 10⁻¹² per step).
+//! of y₀ (copied outside the timing) so repeated steps cannot decay the
+//! state into subnormals; at n = 10⁶ the slowest mode decays by 1 − 10⁻¹²
+//! per step, so stepping in place leaves y essentially y₀.
 //!
-//! Run briefly: `cargo bench --bench explicit -- --warm-up-time 1 --measurement-time 3`.
-//!
-//! Measured 2026-12-12 09:34 UTC on the 2-core machine at load average ≈ 1.2
-//! (criterion medians, one run, `--warm-up-time 1 --measurement-time 3`),
-//! stepper/hand: at n = 10⁶ forward_euler 1.36/1.29 ms = 1.05, ssp_rk2
-//! 3.11/3.10 ms = 1.00, ssp_rk3 4.72/4.85 ms = 0.97, rk4 7.16/7.46 ms = 0.96;
-//! at n = 2 forward_euler 15.0/5.2 ns = 2.9, ssp_rk2 12.9/10.6 ns = 1.22,
-//! ssp_rk3 21.0/23.8 ns ≈ 0.9 (noisy), rk4 49.5/22.1 ns = 2.24. The rk4 n = 2
-//! gap is a store-to-load forwarding stall in the fixed-size kernel (see
-//! its doc comment); it was kept because removing it slowed the small
-//! adaptive-bench problems, where the RHS inlines.
+//! The ratios (medians of criterion's samples) are printed at the end.
+//! Run one method with `cargo bench --bench explicit -- rk4`.
 
+use std::cell::RefCell;
+use std::collections::BTreeMap;
 use std::hint::black_box;
+use std::time::Instant;
 
-use criterion::{BatchSize, BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
+use criterion::{Criterion, criterion_group};
 use ode::problems::{Heat1d, Problem};
-use ode::{ExplicitRk, OdeSystem, SspRk2, SspRk3, Stepper};
+use ode::{ExplicitRk, Ivp, OdeSystem, Output, Scheme, SolveOptions, SspRk2, SspRk3, Stepper};
 
 const DT: f64 = 0.1;
-const SIZES: [usize; 2] = [2, 1_000_000];
+const BIG: usize = 1_000_000;
+const SOLVE_STEPS: usize = 20;
+const SAMPLE_SIZE: usize = 10;
 
-/// Workspace of the hand-written loops: four stage vectors and a scratch.
+thread_local! {
+    static SAMPLES: RefCell<BTreeMap<String, Vec<f64>>> = const { RefCell::new(BTreeMap::new()) };
+}
+
+type Group<'a> = criterion::BenchmarkGroup<'a, criterion::measurement::WallTime>;
+
+/// Benchmark `f` (with per-iteration setup `setup`, untimed) as `group/id`,
+/// keeping the per-iteration time of every sample.
+fn timed<I, T>(
+    g: &mut Group<'_>,
+    group: &str,
+    id: String,
+    mut setup: impl FnMut() -> I,
+    mut f: impl FnMut(&mut I) -> T,
+) {
+    let key = format!("{group}/{id}");
+    g.bench_function(&id, |b| {
+        b.iter_custom(|iters| {
+            let mut total = std::time::Duration::ZERO;
+            for _ in 0..iters {
+                let mut input = setup();
+                let start = Instant::now();
+                black_box(f(&mut input));
+                total += start.elapsed();
+            }
+            SAMPLES.with(|s| {
+                s.borrow_mut()
+                    .entry(key.clone())
+                    .or_default()
+                    .push(total.as_secs_f64() / iters as f64)
+            });
+            total
+        })
+    });
+}
+
+/// f(y)ᵢ of `Heat1d::with_coefficient(n, 1)` (stencil weight 1).
+#[inline(always)]
+fn lap(y: &[f64], i: usize, n: usize) -> f64 {
+    let left = if i > 0 { y[i - 1] } else { 0.0 };
+    let right = if i + 1 < n { y[i + 1] } else { 0.0 };
+    left - 2.0 * y[i] + right
+}
+
+/// `out[i] = base[i] + a·(Ay)ᵢ` (and `k[i] = (Ay)ᵢ`), one pass, with the
+/// boundary rows peeled so the interior loop vectorises.
+#[inline(always)]
+fn fused_pass(y: &[f64], base: &[f64], a: f64, out: &mut [f64], mut k: Option<&mut [f64]>) {
+    let n = y.len();
+    for i in [0, n - 1] {
+        let f = lap(y, i, n);
+        if let Some(k) = k.as_deref_mut() {
+            k[i] = f;
+        }
+        out[i] = base[i] + a * f;
+    }
+    let inner = y.windows(3).zip(&base[1..n - 1]);
+    match k {
+        Some(k) => {
+            for ((w, b), (o, ki)) in inner.zip(out[1..n - 1].iter_mut().zip(&mut k[1..n - 1])) {
+                let f = w[0] - 2.0 * w[1] + w[2];
+                *ki = f;
+                *o = b + a * f;
+            }
+        }
+        None => {
+            for ((w, b), o) in inner.zip(&mut out[1..n - 1]) {
+                *o = b + a * (w[0] - 2.0 * w[1] + w[2]);
+            }
+        }
+    }
+}
+
+/// Workspace of the hand-written loops.
 struct Hand {
     k: [Vec<f64>; 4],
-    s: Vec<f64>,
+    s: [Vec<f64>; 2],
 }
 
 impl Hand {
     fn new(n: usize) -> Self {
         Hand {
             k: std::array::from_fn(|_| vec![0.0; n]),
-            s: vec![0.0; n],
+            s: std::array::from_fn(|_| vec![0.0; n]),
         }
     }
 
-    /// yₙ₊₁ = yₙ + Δt f(tₙ, yₙ).
-    fn forward_euler(&mut self, sys: &Heat1d, t: f64, dt: f64, y: &mut [f64]) {
-        let k = &mut self.k[0];
-        sys.rhs(t, y, k);
-        for (yi, ki) in y.iter_mut().zip(k.iter()) {
-            *yi += dt * ki;
+    // ---- fused loops: y → y_new ----
+
+    fn fused_forward_euler(&mut self, y: &[f64], dt: f64, y_new: &mut [f64]) {
+        fused_pass(y, y, dt, y_new, None);
+    }
+
+    /// ỹ₁ = y + Δt Ay, then y_new = ½y + ½(ỹ₁ + Δt Aỹ₁) in one pass.
+    fn fused_ssp_rk2(&mut self, y: &[f64], dt: f64, y_new: &mut [f64]) {
+        let y1 = &mut self.s[0];
+        fused_pass(y, y, dt, y1, None);
+        let n = y.len();
+        for i in 0..n {
+            y_new[i] = 0.5 * y[i] + 0.5 * (y1[i] + dt * lap(y1, i, n));
         }
     }
 
-    /// The lecture's SSP RK2: ỹ₁ = y + Δt f(y), y ← ½y + ½(ỹ₁ + Δt f(ỹ₁)).
-    fn ssp_rk2(&mut self, sys: &Heat1d, t: f64, dt: f64, y: &mut [f64]) {
-        let [f, ..] = &mut self.k;
-        let y1 = &mut self.s;
-        sys.rhs(t, y, f);
-        for ((a, yi), fi) in y1.iter_mut().zip(y.iter()).zip(f.iter()) {
-            *a = yi + dt * fi;
+    /// ỹ₁ = y + Δt Ay; y½ = ¾y + ¼(ỹ₁ + Δt Aỹ₁); y_new = ⅓y + ⅔(y½ + Δt Ay½).
+    fn fused_ssp_rk3(&mut self, y: &[f64], dt: f64, y_new: &mut [f64]) {
+        let [y1, yh] = &mut self.s;
+        fused_pass(y, y, dt, y1, None);
+        let n = y.len();
+        for i in 0..n {
+            yh[i] = 0.75 * y[i] + 0.25 * (y1[i] + dt * lap(y1, i, n));
         }
-        sys.rhs(t + dt, y1, f);
-        for ((yi, a), fi) in y.iter_mut().zip(y1.iter()).zip(f.iter()) {
-            *yi = 0.5 * *yi + 0.5 * (a + dt * fi);
-        }
-    }
-
-    /// The lecture's SSP RK3 with the averages fused into the Euler passes.
-    fn ssp_rk3(&mut self, sys: &Heat1d, t: f64, dt: f64, y: &mut [f64]) {
-        let [f, ..] = &mut self.k;
-        let y1 = &mut self.s;
-        sys.rhs(t, y, f);
-        for ((a, yi), fi) in y1.iter_mut().zip(y.iter()).zip(f.iter()) {
-            *a = yi + dt * fi;
-        }
-        sys.rhs(t + dt, y1, f);
-        for ((a, yi), fi) in y1.iter_mut().zip(y.iter()).zip(f.iter()) {
-            *a = 0.75 * yi + 0.25 * (*a + dt * fi);
-        }
-        sys.rhs(t + 0.5 * dt, y1, f);
-        for ((yi, a), fi) in y.iter_mut().zip(y1.iter()).zip(f.iter()) {
-            *yi = *yi / 3.0 + 2.0 / 3.0 * (a + dt * fi);
+        for i in 0..n {
+            y_new[i] = y[i] / 3.0 + 2.0 / 3.0 * (yh[i] + dt * lap(yh, i, n));
         }
     }
 
-    /// Classic RK4 with one pass per stage and one for the weighted sum.
-    fn rk4(&mut self, sys: &Heat1d, t: f64, dt: f64, y: &mut [f64]) {
-        let [k1, k2, k3, k4] = &mut self.k;
-        let s = &mut self.s;
+    /// RK4 with each stage's argument written in the pass that evaluates
+    /// the previous stage, and k₄ folded into the final sum.
+    fn fused_rk4(&mut self, y: &[f64], dt: f64, y_new: &mut [f64]) {
+        let [k1, k2, k3, _] = &mut self.k;
+        let [s, s2] = &mut self.s;
         let h2 = 0.5 * dt;
-        sys.rhs(t, y, k1);
+        fused_pass(y, y, h2, s, Some(k1));
+        fused_pass(s, y, h2, s2, Some(k2));
+        fused_pass(s2, y, dt, s, Some(k3));
+        let n = y.len();
+        let h6 = dt / 6.0;
+        for i in 0..n {
+            y_new[i] = y[i] + h6 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + lap(s, i, n));
+        }
+    }
+
+    // ---- vector-operation loops: in place ----
+
+    fn vector_forward_euler(&mut self, sys: &Heat1d, y: &mut [f64]) {
+        let k = &mut self.k[0];
+        sys.rhs(0.0, y, k);
+        for (yi, ki) in y.iter_mut().zip(k.iter()) {
+            *yi += DT * ki;
+        }
+    }
+
+    fn vector_rk4(&mut self, sys: &Heat1d, y: &mut [f64]) {
+        let [k1, k2, k3, k4] = &mut self.k;
+        let s = &mut self.s[0];
+        let h2 = 0.5 * DT;
+        sys.rhs(0.0, y, k1);
         for ((si, yi), ki) in s.iter_mut().zip(y.iter()).zip(k1.iter()) {
             *si = yi + h2 * ki;
         }
-        sys.rhs(t + h2, s, k2);
+        sys.rhs(h2, s, k2);
         for ((si, yi), ki) in s.iter_mut().zip(y.iter()).zip(k2.iter()) {
             *si = yi + h2 * ki;
         }
-        sys.rhs(t + h2, s, k3);
+        sys.rhs(h2, s, k3);
         for ((si, yi), ki) in s.iter_mut().zip(y.iter()).zip(k3.iter()) {
-            *si = yi + dt * ki;
+            *si = yi + DT * ki;
         }
-        sys.rhs(t + dt, s, k4);
-        let h6 = dt / 6.0;
+        sys.rhs(DT, s, k4);
+        let h6 = DT / 6.0;
         for (i, yi) in y.iter_mut().enumerate() {
             *yi += h6 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
         }
     }
 }
 
-type HandStep = fn(&mut Hand, &Heat1d, f64, f64, &mut [f64]);
-type Group<'a> = criterion::BenchmarkGroup<'a, criterion::measurement::WallTime>;
+type Fused = fn(&mut Hand, &[f64], f64, &mut [f64]);
+
+/// The methods and their fused floors.
+const FUSED: [(&str, Fused); 4] = [
+    ("forward_euler", Hand::fused_forward_euler),
+    ("ssp_rk2", Hand::fused_ssp_rk2),
+    ("ssp_rk3", Hand::fused_ssp_rk3),
+    ("rk4", Hand::fused_rk4),
+];
+
+/// Per-step cost at dimension n of every method, four ways.
+fn per_step(g: &mut Group<'_>, group: &str, n: usize) {
+    for (id, fused) in FUSED {
+        match id {
+            "forward_euler" => one_method(g, group, n, id, || ExplicitRk::forward_euler(n), fused),
+            "ssp_rk2" => one_method(g, group, n, id, || SspRk2::new(n), fused),
+            "ssp_rk3" => one_method(g, group, n, id, || SspRk3::new(n), fused),
+            _ => one_method(g, group, n, id, || ExplicitRk::rk4(n), fused),
+        }
+    }
+}
+
+/// One stepper (its concrete type, as a solve compiles it) against its
+/// fused floor and, for forward Euler and RK4, the vector-op loop.
+fn one_method<St: Stepper<Heat1d>>(
+    g: &mut Group<'_>,
+    group: &str,
+    n: usize,
+    id: &str,
+    make: impl Fn() -> St,
+    fused: Fused,
+) {
+    let sys = Heat1d::with_coefficient(n, 1.0);
+    let y0 = sys.y0();
+    // One stepper per side, reused across iterations like a solve would.
+    let (mut st, mut st2) = (make(), make());
+    let mut hand = Hand::new(n);
+    let small = n <= 1000;
+    let fresh = |y: &mut Vec<f64>| {
+        if small {
+            y.copy_from_slice(&y0)
+        }
+    };
+    // The fused stepper path and the fused floor compute the same step.
+    let (mut a, mut b) = (vec![0.0; n], vec![0.0; n]);
+    st2.step_into(&sys, 0.0, DT, &y0, &mut a).unwrap();
+    fused(&mut hand, &y0, DT, &mut b);
+    let diff = a.iter().zip(&b).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max);
+    assert!(diff < 1e-12, "{id}: stepper and hand loop differ by {diff:e}");
+    let mut y = y0.clone();
+    timed(g, group, format!("{id}/step/{n}"), || (), |_| {
+        fresh(&mut y);
+        st.step(black_box(&sys), 0.0, black_box(DT), &mut y).expect("stable step")
+    });
+    let mut bufs = (y0.clone(), vec![0.0; n]);
+    timed(g, group, format!("{id}/step_into/{n}"), || (), |_| {
+        fresh(&mut bufs.0);
+        let r = st2.step_into(black_box(&sys), 0.0, black_box(DT), &bufs.0, &mut bufs.1);
+        std::mem::swap(&mut bufs.0, &mut bufs.1);
+        r.expect("stable step")
+    });
+    let mut hb = (y0.clone(), vec![0.0; n]);
+    timed(g, group, format!("{id}/fused_hand/{n}"), || (), |_| {
+        fresh(&mut hb.0);
+        fused(&mut hand, black_box(&hb.0), black_box(DT), &mut hb.1);
+        std::mem::swap(&mut hb.0, &mut hb.1);
+    });
+    if id == "forward_euler" || id == "rk4" {
+        let mut yv = y0.clone();
+        timed(g, group, format!("{id}/vector_hand/{n}"), || (), |_| {
+            fresh(&mut yv);
+            if id == "rk4" {
+                hand.vector_rk4(black_box(&sys), &mut yv)
+            } else {
+                hand.vector_forward_euler(black_box(&sys), &mut yv)
+            }
+        });
+    }
+}
+
+/// 20 steps at n = 10⁶ through `ode::solve` against 20 steps of the fused
+/// loop (which allocates its two state buffers per run, as the solve does).
+fn through_solve(g: &mut Group<'_>, group: &str) {
+    let sys = Heat1d::with_coefficient(BIG, 1.0);
+    let y0 = sys.y0();
+    let t1 = SOLVE_STEPS as f64 * DT;
+    let opts = SolveOptions {
+        output: Output::Final,
+        ..Default::default()
+    };
+    for (id, fused) in FUSED {
+        let sol = ode::solve(&Ivp::new(&sys, (0.0, t1), &y0), id, Scheme::fixed(DT), &opts).unwrap();
+        assert_eq!(sol.stats.accepted, SOLVE_STEPS as u64);
+        let mut hand = Hand::new(BIG);
+        timed(g, group, format!("{id}/solve/{SOLVE_STEPS}"), || (), |_| {
+            ode::solve(&Ivp::new(black_box(&sys), (0.0, t1), black_box(&y0)), id, Scheme::fixed(DT), &opts)
+                .expect("stable solve")
+                .y_end[0]
+        });
+        timed(g, group, format!("{id}/fused_hand/{SOLVE_STEPS}"), || (), |_| {
+            let mut y = y0.clone();
+            let mut y_new = vec![0.0; BIG];
+            for _ in 0..SOLVE_STEPS {
+                fused(&mut hand, &y, black_box(DT), &mut y_new);
+                std::mem::swap(&mut y, &mut y_new);
+            }
+            y[0]
+        });
+    }
+}
 
 fn explicit(c: &mut Criterion) {
-    let mut g = c.benchmark_group("explicit");
-    g.sample_size(20);
-    for n in SIZES {
-        let sys = Heat1d::with_coefficient(n, 1.0);
-        g.throughput(Throughput::Elements(n as u64));
-        pair(
-            &mut g,
-            "forward_euler",
-            ExplicitRk::forward_euler(n),
-            Hand::forward_euler,
-            &sys,
-        );
-        pair(&mut g, "ssp_rk2", SspRk2::new(n), Hand::ssp_rk2, &sys);
-        pair(&mut g, "ssp_rk3", SspRk3::new(n), Hand::ssp_rk3, &sys);
-        pair(&mut g, "rk4", ExplicitRk::rk4(n), Hand::rk4, &sys);
+    for n in [2, BIG] {
+        let group = format!("explicit_{n}");
+        let mut g = c.benchmark_group(&group);
+        g.sample_size(SAMPLE_SIZE);
+        per_step(&mut g, &group, n);
+        g.finish();
     }
+    let group = "explicit_solve".to_string();
+    let mut g = c.benchmark_group(&group);
+    g.sample_size(SAMPLE_SIZE);
+    through_solve(&mut g, &group);
     g.finish();
 }
 
-/// Benchmarks `stepper` as `id/n` and the hand-written loop as `id_hand/n`.
-fn pair<St: Stepper<Heat1d>>(
-    g: &mut Group<'_>,
-    id: &str,
-    mut stepper: St,
-    hand_step: HandStep,
-    sys: &Heat1d,
-) {
-    let n = sys.dim();
-    let y0 = sys.y0();
-    let mut hand = Hand::new(n);
-    if n <= 1000 {
-        g.bench_function(BenchmarkId::new(id, n), |b| {
-            b.iter_batched_ref(
-                || y0.clone(),
-                |y| {
-                    // The stats are discarded, as the hand loop has none:
-                    // criterion would otherwise store one per iteration.
-                    stepper
-                        .step(black_box(sys), 0.0, black_box(DT), y)
-                        .expect("stable step");
-                },
-                BatchSize::SmallInput,
-            )
-        });
-        g.bench_function(BenchmarkId::new(format!("{id}_hand"), n), |b| {
-            b.iter_batched_ref(
-                || y0.clone(),
-                |y| hand_step(&mut hand, black_box(sys), 0.0, black_box(DT), y),
-                BatchSize::SmallInput,
-            )
-        });
-    } else {
-        // y₀ = sin(πxᵢ) is the slowest mode, |R(μΔt)| = 1 − O(10⁻¹²) per
-        // step: stepping in place for the whole run leaves y essentially y₀,
-        // and saves an 8 MB copy per iteration.
-        let mut y = y0.clone();
-        g.bench_function(BenchmarkId::new(id, n), |b| {
-            b.iter(|| {
-                stepper
-                    .step(black_box(sys), 0.0, black_box(DT), black_box(&mut y))
-                    .expect("stable step");
-            })
-        });
-        let mut y = y0;
-        g.bench_function(BenchmarkId::new(format!("{id}_hand"), n), |b| {
-            b.iter(|| {
-                hand_step(
-                    &mut hand,
-                    black_box(sys),
-                    0.0,
-                    black_box(DT),
-                    black_box(&mut y),
-                )
-            })
-        });
+fn median(v: &[f64]) -> f64 {
+    let mut m: Vec<f64> = v[v.len().saturating_sub(SAMPLE_SIZE)..].to_vec();
+    m.sort_by(f64::total_cmp);
+    m[m.len() / 2]
+}
+
+fn summary() {
+    let samples = SAMPLES.with(|s| s.borrow().clone());
+    let get = |k: &str| samples.get(k).map(|v| median(v));
+    println!("\nRATIOS stepper / fused hand loop (vector-op loop), medians of criterion's samples");
+    for n in [2, BIG] {
+        for id in ["forward_euler", "ssp_rk2", "ssp_rk3", "rk4"] {
+            let g = format!("explicit_{n}/{id}");
+            let Some(fused) = get(&format!("{g}/fused_hand/{n}")) else {
+                continue;
+            };
+            let r = |side: &str| get(&format!("{g}/{side}/{n}")).map(|t| t / fused);
+            let vector = get(&format!("{g}/vector_hand/{n}")).map(|t| t / fused);
+            let f = |x: Option<f64>| x.map_or("—".into(), |x| format!("{x:.2}"));
+            println!(
+                "RATIOS {id:<14} n = {n:<8} step {:>5}  step_into {:>5}  (vector loop / fused {:>5})",
+                f(r("step")),
+                f(r("step_into")),
+                f(vector)
+            );
+        }
+    }
+    for id in ["forward_euler", "ssp_rk2", "ssp_rk3", "rk4"] {
+        let g = format!("explicit_solve/{id}");
+        if let (Some(s), Some(h)) = (
+            get(&format!("{g}/solve/{SOLVE_STEPS}")),
+            get(&format!("{g}/fused_hand/{SOLVE_STEPS}")),
+        ) {
+            println!(
+                "RATIOS {id:<14} ode::solve, {SOLVE_STEPS} steps at n = {BIG}: {:.2} of the fused loop ({:.2} ms per step)",
+                s / h,
+                1e3 * s / SOLVE_STEPS as f64
+            );
+        }
     }
 }
 
 criterion_group!(benches, explicit);
-criterion_main!(benches);
+
+fn main() {
+    benches();
+    Criterion::default().configure_from_args().final_summary();
+    summary();
+}

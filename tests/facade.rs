@@ -23,7 +23,7 @@ use num_complex::Complex64;
 use odelab::ode::mechanical::{FirstOrder, MechanicalSystem, catalog, integrate_mechanical};
 use odelab::ode::{Catalog, OdeSystem, Tableau, integrate_fixed};
 use odelab::particles::{Gravity, ParticleSystem, Particles, Simulation, Spring, Springs};
-use odelab::study::{convergence, stability};
+use odelab::study::{convergence, stability, work_precision};
 
 const G: f64 = 9.81;
 const MA: f64 = 1.0;
@@ -237,4 +237,55 @@ fn studies_pick_up_a_registered_tableau() {
     for p in fits {
         assert!((p - 2.0).abs() <= 0.1, "fitted order {p}");
     }
+}
+
+/// A user's embedded pair (Heun–Euler 2(1): b = (½, ½), b̂ = (1, 0)),
+/// registered in one line, runs in the stability and convergence studies
+/// with fixed steps and in the work-precision study with error control,
+/// like the built-in pairs: its R(z) = 1 + z + z²/2 gives the real-axis
+/// boundary −2, its fitted order is 2, and its adaptive runs reach errors
+/// that fall as the tolerance does.
+#[test]
+fn studies_pick_up_a_registered_embedded_pair() {
+    let pair = Tableau::new(
+        "heun_euler_facade",
+        2,
+        vec![vec![0.0, 0.0], vec![1.0, 0.0]],
+        vec![0.5, 0.5],
+        vec![0.0, 1.0],
+    )
+    .and_then(|t| t.with_embedded(vec![1.0, 0.0], 1))
+    .unwrap();
+    let mut cat = Catalog::empty();
+    cat.register_tableau(pair).unwrap();
+    let info = cat.info("heun_euler_facade").unwrap();
+    assert!(info.adaptive && (info.order, info.embedded_order) == (2, Some(1)));
+    let st = stability::analyze(&cat, &stability::Options::new(true), false).unwrap();
+    let m = &st.methods[0];
+    assert!((m.real_axis_left.unwrap() + 2.0).abs() < 1e-6, "{m:?}");
+    let cv = convergence::analyze(&cat, &convergence::Options::new(true), false).unwrap();
+    assert!(
+        cv.runs
+            .iter()
+            .filter(|r| !r.stiff && r.asymptotic)
+            .all(|r| (r.fitted_order.unwrap() - 2.0).abs() <= 0.1)
+    );
+    let wp = work_precision::analyze(&cat, &work_precision::Options::new(true), false).unwrap();
+    let adaptive: Vec<_> = wp
+        .runs
+        .iter()
+        .filter(|r| r.method == "heun_euler_facade" && r.mode == "adaptive" && !r.stiff)
+        .collect();
+    assert!(!adaptive.is_empty());
+    let mut compared = 0;
+    for r in adaptive {
+        let errs: Vec<f64> = r.points.iter().filter_map(|p| p.error).collect();
+        assert!(!errs.is_empty(), "{}: {:?}", r.problem, r.points);
+        if errs.len() >= 2 {
+            // Tighter tolerances (later points) give smaller errors.
+            assert!(errs.last().unwrap() < errs.first().unwrap(), "{}: {errs:?}", r.problem);
+            compared += 1;
+        }
+    }
+    assert!(compared > 0, "no problem with two adaptive points");
 }

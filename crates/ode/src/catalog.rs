@@ -45,10 +45,13 @@ impl Catalog {
         let mut all = crate::explicit::catalog_entries();
         all.extend(crate::adaptive::catalog_entries());
         all.extend(crate::implicit::catalog_entries());
-        let (mut entries, adaptive): (Vec<Entry>, Vec<Entry>) =
+        let (fixed, adaptive): (Vec<Entry>, Vec<Entry>) =
             all.into_iter().partition(|e| !e.is_adaptive());
-        entries.extend(adaptive);
-        Catalog { entries }
+        let mut c = Catalog::empty();
+        for e in fixed.into_iter().chain(adaptive) {
+            c.add(e);
+        }
+        c
     }
 
     /// The standard catalog, built once per process: what [`crate::solve()`]
@@ -59,7 +62,8 @@ impl Catalog {
     }
 
     /// Add an entry, replacing one of the same id.
-    pub fn add(&mut self, entry: Entry) {
+    pub fn add(&mut self, mut entry: Entry) {
+        entry.key = crate::entry::id_key(&entry.id);
         self.entries.retain(|e| e.id != entry.id);
         self.entries.push(entry);
     }
@@ -168,8 +172,12 @@ impl Catalog {
     }
 
     /// The entry `id`.
+    #[inline]
     pub fn entry(&self, id: &str) -> Option<&Entry> {
-        self.entries.iter().find(|e| e.id == id)
+        // The first bytes as one integer decide almost every comparison
+        // without a call to memcmp.
+        let key = crate::entry::id_key(id);
+        self.entries.iter().find(|e| e.key == key && e.id == id)
     }
 
     /// The metadata of `id`.

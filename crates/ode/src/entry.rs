@@ -196,6 +196,19 @@ pub struct Entry {
     /// Constructor of the adaptive form, if the method has one.
     pub adaptive: Option<AdaptiveBuilder>,
     pub(crate) kind: Kind,
+    /// [`id_key`] of the id, set when the entry joins a catalog.
+    pub(crate) key: u64,
+}
+
+/// The first 8 bytes of an id and its length, as one integer.
+#[inline]
+pub(crate) fn id_key(id: &str) -> u64 {
+    let b = id.as_bytes();
+    let mut k = [0u8; 8];
+    let m = b.len().min(7);
+    k[..m].copy_from_slice(&b[..m]);
+    k[7] = b.len() as u8;
+    u64::from_le_bytes(k)
 }
 
 impl std::fmt::Debug for Entry {
@@ -226,6 +239,7 @@ impl Entry {
             build: Arc::new(move |n| Ok(Box::new(ExplicitRk::from_coefficients(c.clone(), n)))),
             adaptive: None,
             kind: Kind::Explicit(coef),
+            key: 0,
         })
     }
 
@@ -256,6 +270,7 @@ impl Entry {
                 Ok(Box::new(EmbeddedRk::from_shared(d2.clone(), n)))
             })),
             kind: Kind::Pair(data),
+            key: 0,
         }
     }
 
@@ -279,6 +294,7 @@ impl Entry {
             build,
             adaptive: None,
             kind,
+            key: 0,
         }
     }
 
@@ -307,6 +323,7 @@ impl Entry {
             build: Arc::new(move |n| Ok(Box::new(build(n)?))),
             adaptive: None,
             kind: Kind::Boxed,
+            key: 0,
         })
     }
 
@@ -338,6 +355,7 @@ impl Entry {
             build: Arc::new(move |n| Ok(Box::new(build(n)?))),
             adaptive: Some(Arc::new(move |n| Ok(Box::new(b2(n)?)))),
             kind: Kind::Boxed,
+            key: 0,
         })
     }
 
@@ -356,6 +374,7 @@ impl Entry {
             build,
             adaptive,
             kind: Kind::Boxed,
+            key: 0,
         }
     }
 

@@ -3,6 +3,8 @@
 //! output over the whole interval; and, for a solve that failed, the same
 //! solution up to where it stopped together with the error.
 
+use std::borrow::Cow;
+
 use serde::Serialize;
 
 use crate::adaptive::EventRecord;
@@ -67,8 +69,10 @@ pub struct SolveStats {
 /// ```
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Solution {
-    /// Method id (the catalog id the solve was asked for).
-    pub method: String,
+    /// Method id (the catalog id the solve was asked for; borrowed from the
+    /// catalog when it is the process-wide one, so a solve does not
+    /// allocate for it).
+    pub method: Cow<'static, str>,
     /// System dimension.
     pub n: usize,
     /// Output times.

@@ -37,6 +37,8 @@
 //! assert!((sol.y_end.iter().sum::<f64>() - 1.0).abs() < 1e-9);
 //! ```
 
+use std::borrow::Cow;
+
 use crate::adaptive::driver::{Guarded, drive_adaptive, drive_fixed, up_front};
 use crate::adaptive::{ControllerConfig, EmbeddedRk, Event, Tol, Tolerances};
 use crate::catalog::not_adaptive;
@@ -250,7 +252,18 @@ pub fn solve<S: OdeSystem + ?Sized>(
     scheme: Scheme,
     opts: &SolveOptions<'_>,
 ) -> Result<Solution, SolveError> {
-    Catalog::global().solve(problem, method, scheme, opts)
+    let catalog: &'static Catalog = Catalog::global();
+    match catalog.entry(method) {
+        // The process-wide catalog lives forever: the solution borrows its id.
+        Some(e) => e.solve_as(problem, scheme, opts, Cow::Borrowed(e.id.as_str())),
+        None => Err(up_front(
+            problem,
+            method,
+            OdeError::UnknownMethod {
+                id: method.to_string(),
+            },
+        )),
+    }
 }
 
 impl Catalog {
@@ -297,6 +310,17 @@ impl Entry {
         scheme: Scheme,
         opts: &SolveOptions<'_>,
     ) -> Result<Solution, SolveError> {
+        self.solve_as(problem, scheme, opts, Cow::Owned(self.id.clone()))
+    }
+
+    /// [`Entry::solve`] labelling the solution `label`.
+    fn solve_as<S: OdeSystem + ?Sized>(
+        &self,
+        problem: &Ivp<'_, S>,
+        scheme: Scheme,
+        opts: &SolveOptions<'_>,
+        label: Cow<'static, str>,
+    ) -> Result<Solution, SolveError> {
         let n = problem.system.dim();
         let id = self.id.as_str();
         let sys = problem.system;
@@ -307,17 +331,17 @@ impl Entry {
             Scheme::Fixed { dt } => match &self.kind {
                 Kind::Explicit(c) => {
                     let mut st = ExplicitRk::from_coefficients(c.clone(), n);
-                    drive_fixed(&mut st, sys, problem, dt, opts, id)
+                    drive_fixed(&mut st, sys, problem, dt, opts, label)
                 }
-                Kind::SspRk2 => drive_fixed(&mut SspRk2::new(n), sys, problem, dt, opts, id),
-                Kind::SspRk3 => drive_fixed(&mut SspRk3::new(n), sys, problem, dt, opts, id),
+                Kind::SspRk2 => drive_fixed(&mut SspRk2::new(n), sys, problem, dt, opts, label),
+                Kind::SspRk3 => drive_fixed(&mut SspRk3::new(n), sys, problem, dt, opts, label),
                 Kind::Pair(p) => {
                     let mut st = EmbeddedRk::from_shared(p.clone(), n);
-                    drive_fixed(&mut st, sys, problem, dt, opts, id)
+                    drive_fixed(&mut st, sys, problem, dt, opts, label)
                 }
                 Kind::Boxed => {
                     let mut st = (self.build)(n).map_err(|e| up_front(problem, id, e))?;
-                    drive_fixed(st.as_mut(), erased as &dyn OdeSystem, problem, dt, opts, id)
+                    drive_fixed(st.as_mut(), erased as &dyn OdeSystem, problem, dt, opts, label)
                 }
             },
             Scheme::Adaptive { rtol, atol } => {
@@ -326,12 +350,12 @@ impl Entry {
                 match (&self.kind, &self.adaptive) {
                     (Kind::Pair(p), _) => {
                         let mut st = EmbeddedRk::from_shared(p.clone(), n);
-                        drive_adaptive(&mut st, &guard, &guard, problem, &tol, opts, id)
+                        drive_adaptive(&mut st, &guard, &guard, problem, &tol, opts, label)
                     }
                     (_, Some(build)) => {
                         let mut st = build(n).map_err(|e| up_front(problem, id, e))?;
                         let seen: &dyn OdeSystem = &guard;
-                        drive_adaptive(st.as_mut(), seen, &guard, problem, &tol, opts, id)
+                        drive_adaptive(st.as_mut(), seen, &guard, problem, &tol, opts, label)
                     }
                     (_, None) => Err(up_front(problem, id, not_adaptive(id))),
                 }

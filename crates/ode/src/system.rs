@@ -116,9 +116,11 @@ pub trait OdeSystem {
 }
 
 impl<S: OdeSystem + ?Sized> OdeSystem for &S {
+    #[inline(always)]
     fn dim(&self) -> usize {
         (**self).dim()
     }
+    #[inline(always)]
     fn rhs(&self, t: f64, y: &[f64], dydt: &mut [f64]) {
         (**self).rhs(t, y, dydt)
     }
@@ -203,9 +205,11 @@ impl<S> Counted<S> {
 }
 
 impl<S: OdeSystem> OdeSystem for Counted<S> {
+    #[inline]
     fn dim(&self) -> usize {
         self.inner.dim()
     }
+    #[inline]
     fn rhs(&self, t: f64, y: &[f64], dydt: &mut [f64]) {
         self.rhs.set(self.rhs.get() + 1);
         self.inner.rhs(t, y, dydt)

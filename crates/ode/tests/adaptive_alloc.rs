@@ -45,3 +45,40 @@ fn adaptive_explicit_loop_does_not_allocate_per_step() {
         }
     }
 }
+
+/// Allocations of one whole solve through the documented entry point, for
+/// a plain solve (final state only, no events): the stepper's workspace
+/// (one block), the driver's state block (which becomes `y_end`) and the
+/// output's time and state vectors — four, whatever the number of steps,
+/// the dimension or the pair (the coefficients are shared, the method id
+/// is borrowed from the catalog).
+#[test]
+fn a_plain_solve_allocates_four_times() {
+    use ode::{Ivp, Scheme, SolveOptions, solve};
+    let opts = SolveOptions {
+        output: Output::Final,
+        ..Default::default()
+    };
+    let p = Kepler::new(0.5);
+    let y0 = p.y0();
+    // The catalog is built on first use (once per process).
+    let _ = solve(&Ivp::new(&p, (0.0, 1.0), &y0), "dopri5", Scheme::adaptive(1e-6, 1e-6), &opts);
+    for id in ["bs3", "dopri5", "dop853"] {
+        for (t1, tol) in [(1.0, 1e-3), (20.0, 1e-10)] {
+            let problem = Ivp::new(&p, (0.0, t1), &y0);
+            let before = allocs();
+            let s = solve(&problem, id, Scheme::adaptive(tol, tol), &opts);
+            let n = allocs() - before;
+            let s = s.unwrap();
+            assert_eq!(n, 4, "{id} t1 = {t1}: {n} allocations for {} steps", s.stats.accepted);
+        }
+    }
+    // Fixed steps: the two state buffers, the output and the id.
+    let before = allocs();
+    let s = solve(&Ivp::new(&p, (0.0, 1.0), &y0), "rk4", Scheme::fixed(1e-3), &opts).unwrap();
+    let n = allocs() - before;
+    assert_eq!(s.stats.accepted, 1000);
+    // ExplicitRk: stages and one stage argument; the driver: two states
+    // and the output.
+    assert_eq!(n, 6, "rk4: {n} allocations");
+}

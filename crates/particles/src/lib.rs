@@ -6,8 +6,8 @@
 //! tuples ([`Force`]); colliders and the lecture's collision response with
 //! restitution and static/kinetic friction ([`respond`]); sphere–sphere
 //! contacts with a hashed-grid broadphase ([`BallContacts`]); JSON scenes
-//! ([`scene`]); runs that record invariants ([`run`]); and pictures
-//! ([`render`]).
+//! ([`scene`]); runs that record invariants ([`run`]); and, with the
+//! default feature `render`, pictures (`render`, `output`).
 //!
 //! A [`ParticleSystem`] is an [`ode::mechanical::MechanicalSystem`]; the
 //! scene chooses the integrator by id and Δt: any first-order id of
@@ -25,8 +25,10 @@
 pub mod collide;
 pub mod error;
 pub mod force;
+#[cfg(feature = "render")]
 pub mod output;
 pub mod path;
+#[cfg(feature = "render")]
 pub mod render;
 pub mod run;
 pub mod scene;
@@ -40,6 +42,7 @@ pub use collide::{
 
 pub use error::ParticleError;
 pub use force::{Drag, Energy, Field, Force, Gravity, Magnets, Pairwise, Spring, Springs, Wind};
+#[cfg(feature = "render")]
 pub use output::{SceneOutput, run_scene};
 pub use path::Path;
 pub use run::{RunReport, Simulation, integrator_ids};

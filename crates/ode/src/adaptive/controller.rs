@@ -16,6 +16,9 @@
 
 use crate::OdeError;
 
+/// ln 10⁻⁴, the floor of the previous error the PI controller remembers.
+const LN_1E_4: f64 = -9.210340371976182;
+
 /// Parameters of the PI step-size controller. Defaults are Hairer's DOPRI5
 /// values; [`ControllerConfig::implicit`] gives the stiff defaults.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
@@ -118,7 +121,7 @@ impl PiController {
             alpha: 1.0 / k as f64 - 0.75 * cfg.beta,
             // Hairer's starting value: the first step is controlled as by an
             // I controller that saw a small previous error.
-            beta_ln_prev: cfg.beta * 1e-4f64.ln(),
+            beta_ln_prev: cfg.beta * LN_1E_4,
             cfg,
             rejected_last: false,
         }
@@ -135,10 +138,13 @@ impl PiController {
             return (false, c.min_factor);
         }
         if err <= 1.0 {
+            // One ln per step: ln max(err, 10⁻⁴) is ln err unless err is
+            // below the floor of the PI memory.
+            let ln_err = err.ln();
             let mut f = if err == 0.0 {
                 c.max_factor
             } else {
-                c.safety * (self.beta_ln_prev - self.alpha * err.ln()).exp()
+                c.safety * (self.beta_ln_prev - self.alpha * ln_err).exp()
             };
             f = f.clamp(c.min_factor, c.max_factor);
             if self.rejected_last {
@@ -150,7 +156,7 @@ impl PiController {
             {
                 f = 1.0;
             }
-            self.beta_ln_prev = c.beta * err.max(1e-4).ln();
+            self.beta_ln_prev = c.beta * ln_err.max(LN_1E_4);
             self.rejected_last = false;
             (true, f)
         } else {
@@ -225,6 +231,11 @@ mod tests {
         let (ok, f) = c.propose(0.5);
         assert!(ok);
         assert!((f - 0.9 * 0.5f64.powf(-0.2)).abs() < 1e-14);
+    }
+
+    #[test]
+    fn the_pi_memory_floor_is_ln_of_1e_minus_4() {
+        assert_eq!(LN_1E_4, 1e-4f64.ln());
     }
 
     #[test]

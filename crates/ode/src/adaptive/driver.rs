@@ -8,11 +8,12 @@
 //! into the stage loop; a boxed stepper runs the same code through dynamic
 //! dispatch.
 
+use std::borrow::Cow;
 use std::cell::Cell;
 
 use super::{AdaptiveStepper, EventScanner, PiController, Tolerances, hermite_cubic, initial_step};
 use crate::error::{check_dim, check_dt, check_finite};
-use crate::explicit::kernels::all_finite;
+use crate::explicit::kernels::{all_finite, zeroed};
 use crate::solution::{DenseOutput, SolveError, SolveStats, Solution, Status};
 use crate::solve::{Ivp, Output, SolveOptions};
 use crate::stepper::{StepStats, Stepper};
@@ -73,6 +74,7 @@ impl<'s, S: OdeSystem + ?Sized> Guarded<'s, S> {
 }
 
 impl<S: OdeSystem + ?Sized> OdeSystem for Guarded<'_, S> {
+    #[inline(always)]
     fn dim(&self) -> usize {
         self.inner.dim()
     }
@@ -136,6 +138,7 @@ impl<'o> Recorder<'o> {
         }
     }
 
+    #[inline]
     fn push(&mut self, t: f64, y: &[f64]) {
         self.t.push(t);
         self.y.extend_from_slice(y);
@@ -253,7 +256,7 @@ pub(crate) fn up_front<S: OdeSystem + ?Sized>(
     SolveError {
         error,
         solution: Box::new(Solution {
-            method: method.to_string(),
+            method: Cow::Owned(method.to_string()),
             n: problem.y0.len(),
             t: Vec::new(),
             y: Vec::new(),
@@ -305,8 +308,8 @@ where
     A: AdaptiveStepper<Guarded<'s, S>> + ?Sized,
 {
     let guard = Guarded::new(problem.system);
-    let id = stepper.id().to_string();
-    drive_adaptive(stepper, &guard, &guard, problem, tol, opts, &id)
+    let id = Cow::Owned(stepper.id().to_string());
+    drive_adaptive(stepper, &guard, &guard, problem, tol, opts, id)
 }
 
 /// The adaptive loop. `sys` is what the stepper sees: `guard` itself, or
@@ -318,7 +321,7 @@ pub(crate) fn drive_adaptive<T, A, U>(
     problem: &Ivp<'_, U>,
     tol: &Tolerances,
     opts: &SolveOptions<'_>,
-    method: &str,
+    method: Cow<'static, str>,
 ) -> Result<Solution, SolveError>
 where
     T: OdeSystem + ?Sized,
@@ -347,7 +350,7 @@ where
     };
     let (mut ctrl, mut scanner) = match setup() {
         Ok(s) => s,
-        Err(e) => return Err(up_front(problem, method, e)),
+        Err(e) => return Err(up_front(problem, &method, e)),
     };
     let h_max = opts.h_max.unwrap_or(f64::INFINITY);
     let cfg = opts.controller.unwrap_or_else(|| stepper.default_controller());
@@ -357,15 +360,19 @@ where
     let mut rec = Recorder::new(&opts.output, n);
     let mut events = Vec::new();
     let mut dense = opts.dense.then(|| DenseOutput::new(n, stepper.dense_degree()));
+    // Only the final state: nothing to record per step.
+    let records_steps = !matches!(opts.output, Output::Final);
     // The state, the candidate, f at the step start, the initial-step
     // scratch and the output buffer share one block, which becomes the
     // returned final state: a solve allocates little besides its result
     // (an allocation costs as much as a step of a small system), and
     // accepting a step swaps two slices instead of copying.
-    let mut scratch = vec![0.0; 6 * n];
+    let mut scratch = zeroed(6 * n);
     let mut swapped = false;
     let (mut y, rest) = scratch.split_at_mut(n);
-    y.copy_from_slice(y0);
+    for (a, b) in y.iter_mut().zip(y0) {
+        *a = *b;
+    }
     let (mut y_new, rest) = rest.split_at_mut(n);
     let (f0, rest) = rest.split_at_mut(n);
     let (work, buf) = rest.split_at_mut(2 * n);
@@ -389,7 +396,9 @@ where
          -> Result<f64, OdeError> {
             sys.rhs(t, y, f0);
             stats.work.rhs_evals += 1;
-            check_finite(t, f0)?;
+            if !f0.iter().all(|v| v.is_finite()) {
+                check_finite(t, f0)?;
+            }
             stepper.seed_derivative(t, y, f0);
             Ok(match opts.h0 {
                 Some(h) => h,
@@ -476,7 +485,9 @@ where
             };
             match cut {
                 None => {
-                    rec.step(t_new, y_new, &mut interp, buf);
+                    if records_steps {
+                        rec.step(t_new, y_new, &mut interp, buf);
+                    }
                     if let Some(d) = dense.as_mut() {
                         d.push(t, y, t_new, y_new, &mut interp);
                     }
@@ -528,7 +539,7 @@ where
         scratch.shrink_to_fit();
     }
     let sol = Solution {
-        method: method.to_string(),
+        method,
         n,
         t: rec.t,
         y: rec.y,
@@ -576,8 +587,8 @@ where
     S: OdeSystem + ?Sized,
     St: Stepper<S> + ?Sized,
 {
-    let id = stepper.id().to_string();
-    drive_fixed(stepper, problem.system, problem, dt, opts, &id)
+    let id = Cow::Owned(stepper.id().to_string());
+    drive_fixed(stepper, problem.system, problem, dt, opts, id)
 }
 
 /// The fixed-step loop; `sys` is the system the stepper sees.
@@ -587,7 +598,7 @@ pub(crate) fn drive_fixed<T, St, U>(
     problem: &Ivp<'_, U>,
     dt: f64,
     opts: &SolveOptions<'_>,
-    method: &str,
+    method: Cow<'static, str>,
 ) -> Result<Solution, SolveError>
 where
     T: OdeSystem + ?Sized,
@@ -603,7 +614,7 @@ where
     };
     let mut scanner = match setup() {
         Ok(s) => s,
-        Err(e) => return Err(up_front(problem, method, e)),
+        Err(e) => return Err(up_front(problem, &method, e)),
     };
     let mut dense = opts.dense.then(|| DenseOutput::new(n, 3));
     let need_interp =
@@ -618,11 +629,11 @@ where
     let mut y = y0.to_vec();
     // The interpolation buffers exist only when something needs them: a
     // plain solve allocates just its two states and its output.
-    let mut y_new = vec![0.0; n];
+    let mut y_new = zeroed(n);
     let m = if need_interp { n } else { 0 };
-    let mut f_old = vec![0.0; m];
-    let mut f_new = vec![0.0; m];
-    let mut buf = vec![0.0; m];
+    let mut f_old = zeroed(m);
+    let mut f_new = zeroed(m);
+    let mut buf = zeroed(m);
 
     stepper.reset();
     rec.start(t0, &y);
@@ -712,7 +723,7 @@ where
     };
     rec.finish(t, &y);
     let sol = Solution {
-        method: method.to_string(),
+        method,
         n,
         t: rec.t,
         y: rec.y,

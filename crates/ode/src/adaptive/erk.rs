@@ -9,7 +9,7 @@ use super::tableaus::{
 };
 use super::{AdaptiveStepper, Attempt, ControllerConfig, Tolerances};
 use crate::error::{check_dim, check_dt, check_finite};
-use crate::explicit::kernels::{all_finite, combine};
+use crate::explicit::kernels::{all_finite, combine, zeroed};
 use crate::stepper::{StepStats, Stepper};
 use crate::{OdeError, OdeSystem, Tableau};
 
@@ -439,7 +439,7 @@ impl EmbeddedRk {
             0
         };
         EmbeddedRk {
-            buf: vec![0.0; (s + 3 + poly) * n],
+            buf: zeroed((s + 3 + poly) * n),
             pair,
             n,
             t0: f64::NAN,
@@ -483,6 +483,7 @@ impl EmbeddedRk {
         self.pair.fsal
     }
 
+    #[inline(always)]
     fn k_len(&self) -> usize {
         (self.pair.tableau.stages() + self.pair.extra_stages) * self.n
     }
@@ -493,11 +494,13 @@ impl EmbeddedRk {
         split(&mut self.buf, self.n, kl)
     }
 
+    #[inline(always)]
     fn y0(&self) -> &[f64] {
         let o = self.k_len() + self.n;
         &self.buf[o..o + self.n]
     }
 
+    #[inline(always)]
     fn y1(&self) -> &[f64] {
         let o = self.k_len() + 2 * self.n;
         &self.buf[o..o + self.n]
@@ -634,9 +637,40 @@ impl EmbeddedRk {
         let ks: [&[f64]; ST] = std::array::from_fn(|j| &k[j * n..(j + 1) * n]);
         let (y0, y1) = (&self.y0()[..n], &self.y1()[..n]);
         let h = self.h;
+        // The scale as one closure, so scalar tolerances are constants of
+        // the loop (which then vectorises) and per-component ones a load.
+        let sums = match tol.as_scalar() {
+            Some((rt, at)) => {
+                Self::norm_sums::<P, ST>(&ks, y0, y1, h, |_, a, b| at + rt * a.abs().max(b.abs()))
+            }
+            None => Self::norm_sums::<P, ST>(&ks, y0, y1, h, |m, a, b| tol.scale(m, a, b)),
+        };
+        let (s5, s3, probe) = sums;
+        if probe != 0.0 {
+            return f64::INFINITY;
+        }
+        if P::DOP853 {
+            dop853_combine(h, n, s5, s3)
+        } else {
+            (s5 / n as f64).sqrt()
+        }
+    }
+
+    /// (S₅, S₃, Σ y₁·0) of [`Self::wide_norm_of`].
+    #[inline(always)]
+    fn norm_sums<P: PairConsts<ST>, const ST: usize>(
+        ks: &[&[f64]; ST],
+        y0: &[f64],
+        y1: &[f64],
+        h: f64,
+        scale: impl Fn(usize, f64, f64) -> f64,
+    ) -> (f64, f64, f64) {
+        let n = y0.len();
+        let ks: [&[f64]; ST] = ks.map(|k| &k[..n]);
+        let y1 = &y1[..n];
         let (mut s5, mut s3, mut probe) = (0.0, 0.0, 0.0);
         for m in 0..n {
-            let sc = tol.scale(m, y0[m], y1[m]);
+            let sc = scale(m, y0[m], y1[m]);
             if P::DOP853 {
                 let (mut a, mut b) = (0.0, 0.0);
                 for j in 0..ST {
@@ -663,14 +697,7 @@ impl EmbeddedRk {
             }
             probe += y1[m] * 0.0;
         }
-        if probe != 0.0 {
-            return f64::INFINITY;
-        }
-        if P::DOP853 {
-            dop853_combine(h, n, s5, s3)
-        } else {
-            (s5 / n as f64).sqrt()
-        }
+        (s5, s3, probe)
     }
 
     /// Stages 2…s of a built-in pair with the stage count ST and dimension
@@ -962,8 +989,9 @@ fn dop853_norm<P: PairConsts<ST>, const ST: usize, const N: usize>(
 
 /// Stages 2…ST of a built-in pair with ST, N and the coefficients known at
 /// compile time: kᵢ = f(t + cᵢΔt, y₀ + Δt Σⱼ<ᵢ aᵢⱼ kⱼ) on the stack, k₀
-/// given; zero aᵢⱼ cost nothing. Returns the last stage's argument, which
-/// is yₙ₊₁ for an FSAL pair.
+/// given. Each stage is its own instantiation with its index a constant,
+/// so the sums unroll, zero aᵢⱼ cost nothing and the products fold.
+/// Returns the last stage's argument, which is yₙ₊₁ for an FSAL pair.
 #[inline(always)]
 fn stage_loop<S: OdeSystem + ?Sized, P: PairConsts<ST>, const ST: usize, const N: usize>(
     sys: &S,
@@ -973,23 +1001,44 @@ fn stage_loop<S: OdeSystem + ?Sized, P: PairConsts<ST>, const ST: usize, const N
     k: &mut [[f64; N]; ST],
 ) -> [f64; N] {
     let mut last = *y0;
-    for i in 1..ST {
-        let mut acc = *y0;
-        for j in 0..i {
-            let a = P::A[i][j];
-            if a != 0.0 {
-                let h = dt * a;
-                for m in 0..N {
-                    acc[m] += h * k[j][m];
-                }
+    macro_rules! stages {
+        ($($i:literal)*) => {$(
+            if $i < ST {
+                last = fixed_stage::<S, P, ST, N, $i>(sys, t, dt, y0, k);
+            }
+        )*};
+    }
+    stages!(1 2 3 4 5 6 7 8 9 10 11 12);
+    last
+}
+
+/// Stage I of [`stage_loop`].
+#[inline(always)]
+fn fixed_stage<
+    S: OdeSystem + ?Sized,
+    P: PairConsts<ST>,
+    const ST: usize,
+    const N: usize,
+    const I: usize,
+>(
+    sys: &S,
+    t: f64,
+    dt: f64,
+    y0: &[f64; N],
+    k: &mut [[f64; N]; ST],
+) -> [f64; N] {
+    let mut acc = *y0;
+    for j in 0..I {
+        let a = P::A[I][j];
+        if a != 0.0 {
+            let h = dt * a;
+            for m in 0..N {
+                acc[m] += h * k[j][m];
             }
         }
-        sys.rhs(t + P::C[i] * dt, &acc, &mut k[i]);
-        if i == ST - 1 {
-            last = acc;
-        }
     }
-    last
+    sys.rhs(t + P::C[I] * dt, &acc, &mut k[I]);
+    acc
 }
 
 /// dst ← src for the short vectors of small systems without a `memcpy`
@@ -1041,8 +1090,8 @@ impl<S: OdeSystem + ?Sized> AdaptiveStepper<S> for EmbeddedRk {
         self.f1_ready = false;
         self.t0 = t;
         let p = self.parts();
-        p.y0.copy_from_slice(y);
-        p.k[..n].copy_from_slice(f);
+        copy_small(p.y0, y);
+        copy_small(&mut p.k[..n], f);
         self.k0_valid = true;
     }
 

@@ -43,6 +43,7 @@ pub enum Direction {
 }
 
 impl Direction {
+    #[inline]
     fn crosses(self, ga: f64, gb: f64) -> bool {
         let rising = ga < 0.0 && gb >= 0.0;
         let falling = ga > 0.0 && gb <= 0.0;
@@ -134,6 +135,7 @@ impl<'a> Event<'a> {
         self.terminal
     }
     /// g(t, y).
+    #[inline]
     pub fn value(&self, t: f64, y: &[f64]) -> f64 {
         (self.g)(t, y)
     }
@@ -201,6 +203,7 @@ fn eval_g(
     checked(e, index, t, y)
 }
 
+#[inline]
 fn checked(e: &Event<'_>, index: usize, t: f64, y: &[f64]) -> Result<f64, OdeError> {
     let g = e.value(t, y);
     if g.is_nan() {
@@ -214,6 +217,7 @@ fn checked(e: &Event<'_>, index: usize, t: f64, y: &[f64]) -> Result<f64, OdeErr
 }
 
 /// −1, 0 or 1.
+#[inline]
 fn sign(v: f64) -> f64 {
     if v > 0.0 {
         1.0
@@ -245,18 +249,35 @@ impl EventScanner {
                 allowed: "finite and > 0",
             });
         }
-        // No events, no state buffers: a plain solve allocates less.
-        let m = if n_events > 0 { n } else { 0 };
+        // No events, no buffers: a plain solve pays nothing here.
+        if n_events == 0 {
+            return Ok(EventScanner {
+                g_left: Vec::new(),
+                g_p: Vec::new(),
+                d_p: Vec::new(),
+                g_p_after: Vec::new(),
+                g_q: Vec::new(),
+                d_q: Vec::new(),
+                y_q: Vec::new(),
+                y_event: Vec::new(),
+                last_cut: Vec::new(),
+                samples,
+                tol,
+                delta: 0.0,
+            });
+        }
+        let (e, m) = (n_events, n);
+        let v = |len: usize, x: f64| vec![x; len];
         Ok(EventScanner {
-            g_left: vec![0.0; n_events],
-            g_p: vec![0.0; n_events],
-            d_p: vec![0.0; n_events],
-            g_p_after: vec![0.0; n_events],
-            g_q: vec![0.0; n_events],
-            d_q: vec![0.0; n_events],
-            y_q: vec![0.0; m],
-            y_event: vec![0.0; m],
-            last_cut: vec![f64::NAN; n_events],
+            g_left: v(e, 0.0),
+            g_p: v(e, 0.0),
+            d_p: v(e, 0.0),
+            g_p_after: v(e, 0.0),
+            g_q: v(e, 0.0),
+            d_q: v(e, 0.0),
+            y_q: v(m, 0.0),
+            y_event: v(m, 0.0),
+            last_cut: v(e, f64::NAN),
             samples,
             tol,
             delta: 0.0,

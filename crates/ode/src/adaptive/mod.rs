@@ -140,7 +140,11 @@ pub trait AdaptiveStepper<S: OdeSystem + ?Sized>: Method {
     /// (after [`prepare_dense`](Self::prepare_dense)).
     fn dense(&self, theta: f64, out: &mut [f64]);
 
-    /// Forget carried state (FSAL derivative, kept Jacobian) before a new solve.
+    /// Forget carried state (FSAL derivative, kept Jacobian): the driver
+    /// calls it before a solve, after an event's reset (the state jumped)
+    /// and after an attempt that came out non-finite (what was carried may
+    /// hold the non-finite values), then hands the step's start derivative
+    /// in again through [`seed_derivative`](Self::seed_derivative).
     fn reset(&mut self);
 }
 

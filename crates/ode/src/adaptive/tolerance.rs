@@ -147,6 +147,13 @@ impl Tolerances {
         }
     }
 
+    /// (rtol, atol) when both tolerances are scalars, so a norm loop can
+    /// run with them as constants.
+    #[inline]
+    pub fn as_scalar(&self) -> Option<(f64, f64)> {
+        self.scalar
+    }
+
     /// scᵢ = atolᵢ + rtolᵢ · max(|y0ᵢ|, |y1ᵢ|).
     #[inline]
     pub fn scale(&self, i: usize, y0: f64, y1: f64) -> f64 {

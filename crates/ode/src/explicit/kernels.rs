@@ -147,6 +147,22 @@ pub(crate) fn combine(
     combine_at(out, base, terms, k, n, 0, h)
 }
 
+/// A zeroed workspace of `len` values. glibc's `calloc` (what `vec![0.0;
+/// len]` calls) skips the thread cache and costs several times a `malloc`,
+/// which shows in the fixed cost of a small solve; small blocks are
+/// therefore allocated and filled, while large ones keep `calloc`, whose
+/// fresh pages are zero for free.
+#[inline]
+pub(crate) fn zeroed(len: usize) -> Vec<f64> {
+    if len * std::mem::size_of::<f64>() <= 32 * 1024 {
+        let mut v = Vec::with_capacity(len);
+        v.resize(len, 0.0);
+        v
+    } else {
+        vec![0.0; len]
+    }
+}
+
 /// `true` if dt is finite and > 0, as [`crate::error::check_dt`] accepts.
 /// dt − dt is 0 exactly when dt is finite (NaN for ±∞ and NaN): two float
 /// compares per step instead of `is_finite`'s bit classification, which

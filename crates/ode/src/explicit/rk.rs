@@ -1,6 +1,6 @@
 use std::sync::{Arc, OnceLock};
 
-use super::kernels::{SMALL, accumulate_checked, all_finite, combine, dt_ok};
+use super::kernels::{SMALL, accumulate_checked, all_finite, combine, dt_ok, zeroed};
 use crate::error::{check_dim, check_dt, check_finite};
 use crate::stepper::{StepStats, Stepper};
 use crate::tableau::{Tableau, known};
@@ -110,9 +110,9 @@ impl ExplicitRk {
         let m2 = if coef.chain && s >= 3 && n > SMALL { n } else { 0 };
         ExplicitRk {
             n,
-            k: vec![0.0; s * n],
-            stage: vec![0.0; n],
-            stage2: vec![0.0; m2],
+            k: zeroed(s * n),
+            stage: zeroed(n),
+            stage2: zeroed(m2),
             coef,
         }
     }

@@ -85,6 +85,7 @@ impl Brusselator1d {
 }
 
 impl OdeSystem for Brusselator1d {
+    #[inline]
     fn dim(&self) -> usize {
         2 * self.n
     }

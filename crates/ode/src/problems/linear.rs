@@ -43,6 +43,7 @@ impl LinearScalar {
 }
 
 impl OdeSystem for LinearScalar {
+    #[inline]
     fn dim(&self) -> usize {
         1
     }
@@ -106,6 +107,7 @@ impl LinearComplex {
 }
 
 impl OdeSystem for LinearComplex {
+    #[inline]
     fn dim(&self) -> usize {
         2
     }
@@ -169,6 +171,7 @@ impl HarmonicOscillator {
 }
 
 impl OdeSystem for HarmonicOscillator {
+    #[inline]
     fn dim(&self) -> usize {
         2
     }
@@ -236,6 +239,7 @@ impl DampedOscillator {
 }
 
 impl OdeSystem for DampedOscillator {
+    #[inline]
     fn dim(&self) -> usize {
         2
     }
@@ -336,6 +340,7 @@ impl Heat1d {
 }
 
 impl OdeSystem for Heat1d {
+    #[inline]
     fn dim(&self) -> usize {
         self.n
     }

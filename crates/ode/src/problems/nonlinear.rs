@@ -39,6 +39,7 @@ impl RiccatiManufactured {
 }
 
 impl OdeSystem for RiccatiManufactured {
+    #[inline]
     fn dim(&self) -> usize {
         1
     }
@@ -107,6 +108,7 @@ impl VanDerPol {
 }
 
 impl OdeSystem for VanDerPol {
+    #[inline]
     fn dim(&self) -> usize {
         2
     }
@@ -174,6 +176,7 @@ impl Lorenz {
 }
 
 impl OdeSystem for Lorenz {
+    #[inline]
     fn dim(&self) -> usize {
         3
     }
@@ -268,6 +271,7 @@ impl Kepler {
 }
 
 impl OdeSystem for Kepler {
+    #[inline]
     fn dim(&self) -> usize {
         4
     }
@@ -363,6 +367,7 @@ impl Robertson {
 }
 
 impl OdeSystem for Robertson {
+    #[inline]
     fn dim(&self) -> usize {
         3
     }
