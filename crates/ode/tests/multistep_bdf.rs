@@ -9,7 +9,7 @@ use ode::adaptive::{AdaptiveStepper, Direction, Event, Tolerances};
 use ode::fit::loglog_slope;
 use ode::multistep::Bdf;
 use ode::problems::{DampedOscillator, Problem, RiccatiManufactured, Robertson};
-use ode::{Catalog, OdeSystem, Output, Scheme, SolveOptions, Stepper, solve};
+use ode::{Catalog, Ivp, OdeSystem, Output, Scheme, SolveOptions, Stepper, solve};
 
 #[global_allocator]
 static GLOBAL: counting_alloc::Counting = counting_alloc::Counting;
@@ -75,13 +75,9 @@ fn adaptive_error_follows_the_tolerance_and_order_climbs() {
                 ..Default::default()
             };
             let s = solve(
-                &Catalog::standard(),
+                &Ivp::new(&p, (0.0, p.t1()), &p.y0()),
                 id,
-                &Scheme::adaptive(rtol, rtol),
-                &p,
-                0.0,
-                p.t1(),
-                &p.y0(),
+                Scheme::adaptive(rtol, rtol),
                 &opts,
             )
             .unwrap();
@@ -135,13 +131,9 @@ fn dense_output_at_requested_times() {
             ..Default::default()
         };
         let s = solve(
-            &Catalog::standard(),
+            &Ivp::new(&p, (0.0, 3.0), &p.y0()),
             id,
-            &Scheme::adaptive(rtol, rtol),
-            &p,
-            0.0,
-            3.0,
-            &p.y0(),
+            Scheme::adaptive(rtol, rtol),
             &opts,
         )
         .unwrap();
@@ -171,13 +163,9 @@ fn robertson_to_1e5() {
                 ..Default::default()
             };
             let s = solve(
-                &Catalog::standard(),
+                &Ivp::new(&Robertson, (0.0, 1e5), &[1.0, 0.0, 0.0]),
                 id,
-                &Scheme::adaptive(rtol, atol),
-                &Robertson,
-                0.0,
-                1e5,
-                &[1.0, 0.0, 0.0],
+                Scheme::adaptive(rtol, atol),
                 &opts,
             )
             .unwrap();
@@ -218,13 +206,9 @@ fn events_are_located_on_the_dense_output() {
             ..Default::default()
         };
         let s = solve(
-            &Catalog::standard(),
+            &Ivp::new(&Fall, (0.0, 5.0), &[10.0, 0.0]),
             id,
-            &Scheme::adaptive(1e-8, 1e-10),
-            &Fall,
-            0.0,
-            5.0,
-            &[10.0, 0.0],
+            Scheme::adaptive(1e-8, 1e-10),
             &opts,
         )
         .unwrap();

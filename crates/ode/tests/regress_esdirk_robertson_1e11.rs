@@ -16,7 +16,7 @@
 mod stiff_refs;
 
 use ode::problems::{Robertson, WithoutJacobian};
-use ode::{Catalog, OdeSystem, Output, Scheme, Solution, SolveOptions, solve};
+use ode::{Ivp, OdeSystem, Output, Scheme, Solution, SolveOptions, solve};
 use stiff_refs::{ROBERTSON_1E11, tol_error};
 
 fn run(sys: &'static dyn OdeSystem, rtol: f64) -> Solution {
@@ -27,13 +27,9 @@ fn run(sys: &'static dyn OdeSystem, rtol: f64) -> Solution {
     };
     let scheme = Scheme::adaptive(rtol, 1e-4 * rtol);
     solve(
-        &Catalog::standard(),
+        &Ivp::new(sys, (0.0, 1e11), &[1.0, 0.0, 0.0]),
         "esdirk",
-        &scheme,
-        sys,
-        0.0,
-        1e11,
-        &[1.0, 0.0, 0.0],
+        scheme,
         &opts,
     )
     .unwrap_or_else(|e| panic!("rtol {rtol:e}: {e}"))

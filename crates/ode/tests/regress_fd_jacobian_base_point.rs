@@ -19,7 +19,7 @@
 mod stiff_refs;
 
 use ode::problems::{Robertson, VanDerPol, WithoutJacobian};
-use ode::{Catalog, Output, Scheme, SolveOptions, solve};
+use ode::{Ivp, Output, Scheme, SolveOptions, solve};
 use stiff_refs::{ROBERTSON_1E11, VDP_1000_T2000, tol_error};
 
 fn final_state(
@@ -36,13 +36,9 @@ fn final_state(
         ..Default::default()
     };
     let s = solve(
-        &Catalog::standard(),
+        &Ivp::new(sys, (0.0, t1), y0),
         id,
-        &Scheme::adaptive(rtol, atol),
-        sys,
-        0.0,
-        t1,
-        y0,
+        Scheme::adaptive(rtol, atol),
         &opts,
     )
     .unwrap_or_else(|e| panic!("{id}: {e}"));

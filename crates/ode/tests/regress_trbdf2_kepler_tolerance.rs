@@ -31,7 +31,7 @@
 use ode::adaptive::TRBDF2_PROPORTIONAL_BELOW;
 use ode::fit::loglog_slope;
 use ode::problems::{Kepler, Problem};
-use ode::{Catalog, Output, Scheme, SolveOptions, solve};
+use ode::{Ivp, Output, Scheme, SolveOptions, solve};
 
 #[test]
 fn trbdf2_kepler_rejects_rarely_and_its_error_follows_the_tolerance() {
@@ -49,13 +49,9 @@ fn trbdf2_kepler_rejects_rarely_and_its_error_follows_the_tolerance() {
     let mut errs = Vec::new();
     for rtol in tols {
         let s = solve(
-            &Catalog::standard(),
+            &Ivp::new(k, (0.0, t1), &k.y0()),
             "trbdf2",
-            &Scheme::adaptive(rtol, rtol),
-            k,
-            0.0,
-            t1,
-            &k.y0(),
+            Scheme::adaptive(rtol, rtol),
             &opts,
         )
         .unwrap_or_else(|e| panic!("rtol {rtol:e}: {e}"));

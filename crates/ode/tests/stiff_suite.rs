@@ -25,7 +25,7 @@ mod stiff_refs;
 use ode::problems::{
     Brusselator1d, Hires, Oregonator, Problem, Robertson, VanDerPol, WithoutJacobian,
 };
-use ode::{Catalog, OdeSystem, Output, Scheme, SolveOptions, solve};
+use ode::{Ivp, OdeSystem, Output, Scheme, SolveOptions, solve};
 use stiff_refs::*;
 
 struct Case {
@@ -95,7 +95,6 @@ const TOLS: [f64; 4] = [1e-4, 1e-6, 1e-8, 1e-10];
 
 /// Runs `id` over the whole set; returns (errors in tol units, problems).
 fn sweep(id: &str) -> Vec<f64> {
-    let cat = Catalog::standard();
     let mut errs = Vec::new();
     let mut problems = Vec::new();
     for c in cases() {
@@ -110,13 +109,9 @@ fn sweep(id: &str) -> Vec<f64> {
             for (k, sys) in [c.analytic, c.fd].into_iter().enumerate() {
                 let what = if k == 0 { "analytic J" } else { "differences" };
                 match solve(
-                    &cat,
+                    &Ivp::new(sys, (0.0, c.t1), &c.y0),
                     id,
-                    &Scheme::adaptive(rtol, atol),
-                    sys,
-                    0.0,
-                    c.t1,
-                    &c.y0,
+                    Scheme::adaptive(rtol, atol),
                     &opts,
                 ) {
                     Ok(s) => {
