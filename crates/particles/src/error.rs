@@ -47,13 +47,47 @@ pub enum ParticleError {
         /// Comma-separated list of the ids that exist.
         known: String,
     },
-    /// The state stopped being finite (usually Δt beyond the stability limit).
-    #[error("state not finite at t = {t} (particle {particle}); Δt too large for this integrator?")]
+    /// The state stopped being finite (usually Δt beyond the stability
+    /// limit, or magnitudes near the end of the floating-point range).
+    #[error(
+        "{quantity} of particle {particle} not finite at t = {t}; Δt too large for this integrator?"
+    )]
     NonFinite {
-        /// Time of the first non-finite state.
+        /// Time at the end of the step that produced it.
         t: f64,
         /// First particle with a non-finite coordinate.
         particle: usize,
+        /// `position` or `velocity`.
+        quantity: &'static str,
+    },
+    /// A scene asks for more particles than the index limit or the memory
+    /// allows; checked before anything is allocated.
+    #[error("scene field `{field}` asks for {count} particles; at most {limit} fit ({reason})")]
+    TooManyParticles {
+        /// JSON path of the block that asks (e.g. `lattices[0].counts`).
+        field: String,
+        /// Particles asked for (saturating).
+        count: u128,
+        /// Largest count that fits.
+        limit: u128,
+        /// What limits it.
+        reason: &'static str,
+    },
+    /// The opt-in guard ([`crate::Guard`]) ended the run at the first step
+    /// past its bound.
+    #[error("guard: {what} = {value:.6e} exceeds its bound {bound:.6e} at t = {t} (step {step})")]
+    GuardTripped {
+        /// `energy` (the budget residual over the energy scale) or
+        /// `stretch` (largest relative spring extension).
+        what: &'static str,
+        /// The value measured.
+        value: f64,
+        /// The bound.
+        bound: f64,
+        /// Time at the end of the step.
+        t: f64,
+        /// Step number.
+        step: u64,
     },
     /// A stepper failed.
     #[error("integrator failed: {0}")]

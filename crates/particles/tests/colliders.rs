@@ -70,22 +70,22 @@ fn moving_floor_launches_a_resting_particle_by_the_infinite_mass_formula() {
     // v_a = u_b − c_R(u_a − u_b) = 1.5 m/s.
     let mut p = Particles::new();
     p.push_dynamic(1.0, [0.0, 0.05, 0.0], [0.0; 3]);
-    let floor = Collider {
-        shape: Shape::Plane {
+    let floor = Collider::new(
+        Shape::Plane {
             point: [0.0; 3],
             normal: [0.0, 1.0, 0.0],
         },
-        side: Side::Outside,
-        material: Material {
+        Side::Outside,
+        Material {
             restitution: 0.5,
             static_friction: 0.0,
             kinetic_friction: 0.0,
         },
-        motion: Some(Path::Line {
-            start: [0.0; 3],
-            velocity: [0.0, 1.0, 0.0],
-        }),
-    };
+    )
+    .moving(Path::Line {
+        start: [0.0; 3],
+        velocity: [0.0, 1.0, 0.0],
+    });
     let sys = ParticleSystem::new(p, ()).with_collider(floor);
     let mut sim = Simulation::new(sys, "symplectic_euler", 1e-3).unwrap();
     for _ in 0..100 {
@@ -102,22 +102,22 @@ fn moving_wall_friction_uses_relative_velocity() {
     // particle at rest up to the belt speed and then static friction holds it.
     let mut p = Particles::new();
     p.push_dynamic(1.0, [0.0; 3], [0.0; 3]);
-    let belt = Collider {
-        shape: Shape::Plane {
+    let belt = Collider::new(
+        Shape::Plane {
             point: [0.0; 3],
             normal: [0.0, 1.0, 0.0],
         },
-        side: Side::Outside,
-        material: Material {
+        Side::Outside,
+        Material {
             restitution: 0.0,
             static_friction: 0.6,
             kinetic_friction: 0.5,
         },
-        motion: Some(Path::Line {
-            start: [0.0; 3],
-            velocity: [2.0, 0.0, 0.0],
-        }),
-    };
+    )
+    .moving(Path::Line {
+        start: [0.0; 3],
+        velocity: [2.0, 0.0, 0.0],
+    });
     let sys = ParticleSystem::new(p, (Gravity::new([0.0, -9.81, 0.0]),)).with_collider(belt);
     let dt = 1e-3;
     let mut sim = Simulation::new(sys, "symplectic_euler", dt).unwrap();

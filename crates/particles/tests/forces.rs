@@ -118,13 +118,7 @@ fn system(x: &[f64]) -> ParticleSystem<All> {
         },
     ]);
     let magnets = Magnets::new(&p, 2.0, 0.1);
-    let flock = Pairwise {
-        repulsion: 1.0,
-        repulsion_length: 0.3,
-        attraction: 0.5,
-        attraction_length: 1.0,
-        cutoff: 10.0,
-    };
+    let flock = Pairwise::new(1.0, 0.3, 0.5, 1.0, 10.0);
     ParticleSystem::new(
         p,
         (
@@ -211,13 +205,7 @@ fn blow_up_is_an_error_naming_the_particle_not_a_nan() {
 
 #[test]
 fn flock_repels_at_short_range_and_attracts_at_long_range() {
-    let flock = Pairwise {
-        repulsion: 2.0,
-        repulsion_length: 0.2,
-        attraction: 1.0,
-        attraction_length: 1.0,
-        cutoff: 5.0,
-    };
+    let flock = Pairwise::new(2.0, 0.2, 1.0, 1.0, 5.0);
     // −U′(r) = C_r/ℓ_r e^{−r/ℓ_r} − C_a/ℓ_a e^{−r/ℓ_a} changes sign at
     // r* = ln((C_r ℓ_a)/(C_a ℓ_r)) / (1/ℓ_r − 1/ℓ_a).
     let r_star = ((2.0 * 1.0) / (1.0 * 0.2f64)).ln() / (1.0 / 0.2 - 1.0);

@@ -129,14 +129,11 @@ fn run_one_scene(path: &Path, out: &Path, quick: bool) -> Result<SceneRun, Study
         .iter()
         .map(|s| (s.total - e0).abs() / e0.abs().max(1e-300))
         .fold(0.0, f64::max);
+    // The renderer lists its files relative to the scene's directory.
     let files = res
         .files
         .iter()
-        .map(|f| {
-            Path::new(f)
-                .strip_prefix(out)
-                .map_or_else(|_| f.clone(), |p| p.display().to_string())
-        })
+        .map(|f| format!("scenes/{}/{f}", scene.spec.name))
         .collect();
     Ok(SceneRun {
         name: scene.spec.name.clone(),

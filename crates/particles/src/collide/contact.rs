@@ -8,8 +8,9 @@ use std::cell::{Cell, RefCell};
 use serde::Serialize;
 
 use super::grid::HashGrid;
+use super::{ContactEnergy, Material, respond_contact, resting_speed};
 use crate::store::Particles;
-use crate::v3::{V3, dot, get, set};
+use crate::v3::{V3, add, dot, get, scale, set, sub};
 
 /// Counters of the last contact pass (for benchmarks and diagnostics).
 #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize)]
@@ -20,6 +21,8 @@ pub struct ContactStats {
     pub overlaps: u64,
     /// Overlapping and approaching pairs, i.e. impulses applied.
     pub impulses: u64,
+    /// Energy lost and work done by kinematic particles in the pass (J).
+    pub energy: ContactEnergy,
 }
 
 /// The two-body collision along one direction, in inverse-mass form so that
@@ -51,18 +54,28 @@ pub fn two_body(wa: f64, wb: f64, ua: f64, ub: f64, c_r: f64) -> (f64, f64) {
 /// Sphere–sphere collisions among the particles with a radius, found with a
 /// hashed uniform grid (cell = the largest contact distance 2·r_max) and
 /// resolved pair by pair: if overlapping and approaching along
-/// N = (x_a − x_b)/|x_a − x_b|, the normal velocity components go through
-/// [`two_body`]; overlapping pairs are pushed apart along N in inverse-mass
-/// proportion, which keeps their centre of mass in place. Kinematic
-/// particles take part with infinite mass and are never moved.
+/// N = (x_a − x_b)/|x_a − x_b|, the relative velocity V = v_a − v_b goes
+/// through the lecture's response ([`respond_contact`], restitution, then
+/// static and kinetic friction on the relative tangential velocity with
+/// |j_n|/μ = (1 + c_R)|V·N|, μ = 1/(w_a + w_b) the reduced mass) and the
+/// change V' − V is shared in inverse-mass proportion,
+/// Δv_a = w_a/(w_a + w_b)(V' − V), Δv_b = −w_b/(w_a + w_b)(V' − V), which
+/// conserves momentum; along N this is [`two_body`]. Overlapping pairs are
+/// pushed apart along N in inverse-mass proportion, which keeps their
+/// centre of mass in place. Kinematic particles take part with infinite
+/// mass and are never moved.
+///
+/// A pair approaching no faster than the resting speed of either ball along
+/// N ([`super::resting_speed`]) is resting (a ball on a ball on the floor)
+/// and does not bounce.
 ///
 /// The grid buffers live inside (interior mutability, because collision
 /// hooks get `&self`); they are reused, so a pass allocates nothing once the
 /// particle count has been seen.
 #[derive(Debug)]
 pub struct BallContacts {
-    /// Coefficient of restitution c_R in [0, 1].
-    pub restitution: f64,
+    /// Restitution and friction of every pair.
+    pub material: Material,
     cell: f64,
     grid: RefCell<HashGrid>,
     stats: Cell<ContactStats>,
@@ -71,7 +84,7 @@ pub struct BallContacts {
 impl Clone for BallContacts {
     fn clone(&self) -> Self {
         BallContacts {
-            restitution: self.restitution,
+            material: self.material,
             cell: self.cell,
             grid: RefCell::new(HashGrid::new()),
             stats: Cell::new(ContactStats::default()),
@@ -79,19 +92,54 @@ impl Clone for BallContacts {
     }
 }
 
+/// The applied acceleration of particle i, for resting detection:
+/// `accel` + w_i·`force` (gravity plus uniform forces over the mass), and
+/// the step length `h`.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Pressing {
+    /// Uniform acceleration (m/s²).
+    pub accel: V3,
+    /// Uniform force (N), divided by each particle's mass.
+    pub force: V3,
+    /// Step length (s); 0 disables resting detection.
+    pub h: f64,
+}
+
+impl Pressing {
+    /// The acceleration of a particle of inverse mass w.
+    #[inline]
+    pub fn of(&self, w: f64) -> V3 {
+        add(self.accel, scale(w, self.force))
+    }
+}
+
 impl BallContacts {
-    /// Contacts among the particles of `p` with positive radius.
+    /// Contacts among the particles of `p` with positive radius, with
+    /// restitution `restitution` and no friction.
     pub fn new(p: &Particles, restitution: f64) -> Self {
-        let rmax = p
-            .radius()
-            .map(|r| r.iter().cloned().fold(0.0, f64::max))
-            .unwrap_or(0.0);
+        Self::with_material(
+            p,
+            Material {
+                restitution,
+                static_friction: 0.0,
+                kinetic_friction: 0.0,
+            },
+        )
+    }
+
+    /// Contacts with restitution and friction.
+    pub fn with_material(p: &Particles, material: Material) -> Self {
         BallContacts {
-            restitution,
-            cell: 2.0 * rmax,
+            material,
+            cell: 2.0 * p.max_radius(),
             grid: RefCell::new(HashGrid::new()),
             stats: Cell::new(ContactStats::default()),
         }
+    }
+
+    /// Coefficient of restitution c_R.
+    pub fn restitution(&self) -> f64 {
+        self.material.restitution
     }
 
     /// Counters of the last [`BallContacts::resolve`].
@@ -102,17 +150,20 @@ impl BallContacts {
     /// Broadphase only: rebuild the grid and count candidate pairs (what
     /// the broadphase-growth benchmark times).
     pub fn count_candidates(&self, p: &Particles, x: &[f64]) -> u64 {
-        let Some(r) = p.radius() else { return 0 };
+        if !p.has_radius() || self.cell <= 0.0 {
+            return 0;
+        }
         let mut grid = self.grid.borrow_mut();
         grid.build(x, self.cell);
         let mut count = 0;
         for &i in grid.sorted() {
             let i = i as usize;
             let xi = get(x, i);
+            let ri = p.radius_of(i);
             grid.for_each_neighbour(xi, |j| {
                 if j > i {
-                    let d = crate::v3::sub(xi, get(x, j));
-                    let rr = r[i] + r[j];
+                    let d = sub(xi, get(x, j));
+                    let rr = ri + p.radius_of(j);
                     count += u64::from(dot(d, d) < rr * rr);
                 }
             });
@@ -120,69 +171,84 @@ impl BallContacts {
         count
     }
 
-    /// Detect and resolve all sphere contacts; returns the largest overlap
-    /// found before resolution (m).
+    /// Detect and resolve all sphere contacts with the lecture's bare
+    /// formulas (no resting detection); returns the largest overlap found
+    /// before resolution (m).
     pub fn resolve(&self, p: &Particles, x: &mut [f64], v: &mut [f64]) -> f64 {
-        let Some(r) = p.radius() else { return 0.0 };
-        if self.cell <= 0.0 {
+        self.resolve_pressed(p, x, v, &Pressing::default())
+    }
+
+    /// [`BallContacts::resolve`] with resting detection from `press`.
+    pub fn resolve_pressed(
+        &self,
+        p: &Particles,
+        x: &mut [f64],
+        v: &mut [f64],
+        press: &Pressing,
+    ) -> f64 {
+        if !p.has_radius() || self.cell <= 0.0 {
             return 0.0;
         }
-        let w = p.inv_mass();
         let mut grid = self.grid.borrow_mut();
         grid.build(x, self.cell);
         let mut st = ContactStats::default();
         let mut depth: f64 = 0.0;
-        let c_r = self.restitution;
+        let mat = self.material;
         for k in 0..grid.sorted().len() {
             let i = grid.sorted()[k] as usize;
             let mut xi = get(x, i);
+            let (wi, ri) = (p.inv_mass_of(i), p.radius_of(i));
             grid.for_each_neighbour(xi, |j| {
                 if j <= i {
                     return;
                 }
                 st.candidates += 1;
                 let xj = get(x, j);
-                let d: V3 = [xi[0] - xj[0], xi[1] - xj[1], xi[2] - xj[2]];
-                let rr = r[i] + r[j];
+                let d: V3 = sub(xi, xj);
+                let rr = ri + p.radius_of(j);
                 let d2 = dot(d, d);
-                if d2 >= rr * rr || w[i] + w[j] == 0.0 {
+                let wj = p.inv_mass_of(j);
+                if d2 >= rr * rr || wi + wj == 0.0 {
                     return;
                 }
                 st.overlaps += 1;
                 let dist = d2.sqrt();
                 // Coincident centres: any direction separates them.
                 let n = if dist > 0.0 {
-                    [d[0] / dist, d[1] / dist, d[2] / dist]
+                    scale(1.0 / dist, d)
                 } else {
                     [0.0, 1.0, 0.0]
                 };
                 depth = depth.max(rr - dist);
                 let (vi, vj) = (get(v, i), get(v, j));
-                let (ua, ub) = (dot(vi, n), dot(vj, n));
-                if ua - ub < 0.0 {
+                let rel = sub(vi, vj);
+                if dot(rel, n) < 0.0 {
                     st.impulses += 1;
-                    let (va, vb) = two_body(w[i], w[j], ua, ub, c_r);
-                    let (da, db) = (va - ua, vb - ub);
-                    set(
-                        v,
-                        i,
-                        [vi[0] + da * n[0], vi[1] + da * n[1], vi[2] + da * n[2]],
+                    let rest = resting_speed(
+                        press.h,
+                        dot(press.of(wi), n).abs().max(dot(press.of(wj), n).abs()),
                     );
-                    set(
-                        v,
-                        j,
-                        [vj[0] + db * n[0], vj[1] + db * n[1], vj[2] + db * n[2]],
-                    );
+                    let resp = respond_contact(rel, n, &mat, rest);
+                    let dv = sub(resp.v, rel);
+                    let w = wi + wj;
+                    set(v, i, add(vi, scale(wi / w, dv)));
+                    set(v, j, sub(vj, scale(wj / w, dv)));
+                    let mu = 1.0 / w;
+                    st.energy.collisions += mu * resp.normal_loss;
+                    st.energy.friction += mu * resp.friction_loss;
+                    // A kinematic partner (infinite mass) does work
+                    // m v_b·(V' − V) on the other, as a moving collider does.
+                    if wj == 0.0 {
+                        st.energy.kinematic_work += dot(vj, dv) / wi;
+                    } else if wi == 0.0 {
+                        st.energy.kinematic_work -= dot(vi, dv) / wj;
+                    }
                 }
-                let push = (rr - dist) / (w[i] + w[j]);
-                let (pa, pb) = (push * w[i], push * w[j]);
-                xi = [xi[0] + pa * n[0], xi[1] + pa * n[1], xi[2] + pa * n[2]];
+                let push = (rr - dist) / (wi + wj);
+                let (pa, pb) = (push * wi, push * wj);
+                xi = add(xi, scale(pa, n));
                 set(x, i, xi);
-                set(
-                    x,
-                    j,
-                    [xj[0] - pb * n[0], xj[1] - pb * n[1], xj[2] - pb * n[2]],
-                );
+                set(x, j, sub(xj, scale(pb, n)));
             });
         }
         self.stats.set(st);

@@ -1,13 +1,14 @@
 //! Collider shapes (slides "Example: Plane", "Example: Box", "Example:
-//! Sphere"), possibly moving on a prescribed path.
+//! Sphere"), possibly moving on a prescribed path and spinning.
 
 use serde::{Deserialize, Serialize};
 
-use super::{Material, respond};
+use super::frame::{Frame, Spin};
+use super::{ContactEnergy, Material, respond_contact, resting_speed, sweep};
 use crate::path::Path;
-use crate::v3::{V3, add, dot, norm, scale, sub};
+use crate::v3::{V3, add, dot, max_abs, norm, scale, sub};
 
-/// Geometry of a collider, in its own frame (translated by its path).
+/// Geometry of a collider, in its own frame (placed by its path and spin).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case", deny_unknown_fields)]
 pub enum Shape {
@@ -18,7 +19,8 @@ pub enum Shape {
         /// Unit normal (outside is where it points).
         normal: V3,
     },
-    /// Axis-aligned box as six planes with outward normals.
+    /// Axis-aligned box (in shape coordinates) as six planes with outward
+    /// normals.
     Box {
         /// Lower corner.
         min: V3,
@@ -40,6 +42,70 @@ pub enum Shape {
     },
 }
 
+impl Shape {
+    /// Thinnest extent of a bounded shape (m): the smallest box edge, the
+    /// sphere's diameter; 0 for a polyhedron (so any particle that moves
+    /// further than its radius in a step is swept against it) and ∞ for a
+    /// plane (a half-space cannot be crossed unseen).
+    pub fn thinnest(&self) -> f64 {
+        match self {
+            Shape::Plane { .. } => f64::INFINITY,
+            Shape::Box { min, max } => (0..3)
+                .map(|k| max[k] - min[k])
+                .fold(f64::INFINITY, f64::min),
+            Shape::Sphere { radius, .. } => 2.0 * radius,
+            Shape::Polyhedron { .. } => 0.0,
+        }
+    }
+
+    /// Corners of a box or polyhedron (shape coordinates): the points where
+    /// three face planes meet and that lie in every half-space (within
+    /// 10⁻⁹ m), without duplicates; empty for a plane, a sphere, or an
+    /// unbounded polyhedron's missing corners. O(P³) in the number of faces,
+    /// meant for drawing.
+    pub fn vertices(&self) -> Vec<V3> {
+        let planes: Vec<(V3, V3)> = match self {
+            Shape::Box { min, max } => sweep::box_planes(*min, *max).collect(),
+            Shape::Polyhedron { planes } => planes.clone(),
+            _ => return Vec::new(),
+        };
+        let mut out: Vec<V3> = Vec::new();
+        let np = planes.len();
+        for a in 0..np {
+            for b in a + 1..np {
+                for c in b + 1..np {
+                    let (na, nb, nc) = (planes[a].1, planes[b].1, planes[c].1);
+                    let det = dot(na, crate::v3::cross(nb, nc));
+                    if det.abs() < 1e-12 {
+                        continue;
+                    }
+                    let (da, db, dc) = (
+                        dot(na, planes[a].0),
+                        dot(nb, planes[b].0),
+                        dot(nc, planes[c].0),
+                    );
+                    // x = (d_a (n_b × n_c) + d_b (n_c × n_a) + d_c (n_a × n_b)) / det.
+                    let x = scale(
+                        1.0 / det,
+                        add(
+                            add(
+                                scale(da, crate::v3::cross(nb, nc)),
+                                scale(db, crate::v3::cross(nc, na)),
+                            ),
+                            scale(dc, crate::v3::cross(na, nb)),
+                        ),
+                    );
+                    let inside = planes.iter().all(|(p, n)| dot(sub(x, *p), *n) <= 1e-9);
+                    if inside && !out.iter().any(|y| norm(sub(*y, x)) < 1e-9) {
+                        out.push(x);
+                    }
+                }
+            }
+        }
+        out
+    }
+}
+
 /// Which side of the surface particles must stay on.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
@@ -52,12 +118,71 @@ pub enum Side {
     Inside,
 }
 
-/// A collider: shape, side, material and an optional path the shape is
-/// translated along (a kinematic collider). Velocities are taken relative
-/// to the collider's velocity w(t): V = v − w.
+/// What a particle's position at the start of the step is known as.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub enum Start {
+    /// Unknown, or the particle has not moved since (a half-step hook): no
+    /// sweep, no sticking correction.
+    #[default]
+    Unknown,
+    /// Known exactly (world): used for the swept test and to undo the
+    /// step's displacement of a particle held by static friction.
+    Exact(V3),
+    /// Estimated as x − Δt v (world): good enough to sweep a fast
+    /// particle, not to correct a held one.
+    Estimate(V3),
+}
+
+/// One particle's side of a collision response besides its state.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct ContactInput {
+    /// Particle radius (m).
+    pub radius: f64,
+    /// The applied acceleration that presses a resting particle onto a
+    /// surface (m/s², world; gravity plus uniform forces over the mass).
+    pub accel: V3,
+    /// Step length (s); the resting speed is
+    /// [`super::resting_speed`]`(h, −a·N)`. 0 disables resting detection
+    /// (the lecture's bare formula).
+    pub h: f64,
+    /// Position at the start of the step.
+    pub start: Start,
+}
+
+/// What one collider's response did to one particle.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Outcome {
+    /// Largest penetration −s found (m), 0 if none.
+    pub depth: f64,
+    /// Energies per unit mass of the particle (J/kg): multiply by m.
+    pub energy: ContactEnergy,
+    /// The segment test found the entry (a fast particle).
+    pub swept: bool,
+}
+
+/// A collider: shape, side, material and optionally a path the shape is
+/// translated along and a constant spin (a kinematic rigid body). Velocities
+/// are taken relative to the surface's material point at the contact,
+/// V = v − (w + ω × r).
+///
+/// ```
+/// use particles::{Collider, Material, Shape, Side, Spin};
+/// // A floor turning about the z axis through the origin at 1 rad/s.
+/// let c = Collider::new(
+///     Shape::Plane { point: [0.0; 3], normal: [0.0, 1.0, 0.0] },
+///     Side::Outside,
+///     Material { restitution: 0.0, static_friction: 0.0, kinetic_friction: 0.0 },
+/// )
+/// .spinning(Spin { pivot: [0.0; 3], omega: [0.0, 0.0, 1.0] });
+/// // A quarter turn later the floor is the plane x = 0 with normal (−1, 0, 0).
+/// let f = c.frame(std::f64::consts::FRAC_PI_2);
+/// let n = f.dir_to_world([0.0, 1.0, 0.0]);
+/// assert!((n[0] + 1.0).abs() < 1e-15 && n[1].abs() < 1e-15);
+/// ```
 #[derive(Debug, Clone, PartialEq)]
+#[non_exhaustive]
 pub struct Collider {
-    /// Geometry at zero offset.
+    /// Geometry in shape coordinates.
     pub shape: Shape,
     /// Which side particles stay on.
     pub side: Side,
@@ -65,6 +190,21 @@ pub struct Collider {
     pub material: Material,
     /// Translation o(t) of the shape; `None` = static.
     pub motion: Option<Path>,
+    /// Constant rotation about a pivot; `None` = no rotation.
+    pub spin: Option<Spin>,
+}
+
+/// Contact skin (relative to the coordinates' size): a particle projected
+/// onto a surface sits at s = ±ulp; it counts as touching so that a step
+/// that does not move it (forward Euler from rest) still responds.
+const SKIN: f64 = 1e-12;
+
+/// Running totals of one particle's responses at one collider.
+#[derive(Default)]
+struct Acc {
+    depth: f64,
+    energy: ContactEnergy,
+    stuck: bool,
 }
 
 impl Collider {
@@ -75,10 +215,28 @@ impl Collider {
             side,
             material,
             motion: None,
+            spin: None,
         }
     }
 
-    /// Translation and velocity of the shape at time t.
+    /// The same collider translated along `path`.
+    pub fn moving(mut self, path: Path) -> Self {
+        self.motion = Some(path);
+        self
+    }
+
+    /// The same collider spinning.
+    pub fn spinning(mut self, spin: Spin) -> Self {
+        self.spin = Some(spin);
+        self
+    }
+
+    /// `true` if it neither moves nor spins.
+    pub fn is_static(&self) -> bool {
+        self.motion.is_none() && self.spin.is_none()
+    }
+
+    /// Translation and velocity of the path at time t (zero if static).
     #[inline]
     pub fn offset(&self, t: f64) -> (V3, V3) {
         match &self.motion {
@@ -87,32 +245,43 @@ impl Collider {
         }
     }
 
+    /// The placement of the shape at time t.
+    #[inline]
+    pub fn frame(&self, t: f64) -> Frame {
+        if self.is_static() {
+            return Frame::default();
+        }
+        Frame::of(self.offset(t), self.spin.as_ref(), t)
+    }
+
     /// Call `each(s, N)` for every surface a sphere of radius `r` at `q`
-    /// (shape frame) is inside of (s ≤ 0, touching counts so that a particle
-    /// projected onto the surface keeps its contact), with N the unit normal
-    /// pointing to the allowed side and s the signed distance of the sphere's
-    /// surface.
+    /// (shape coordinates) touches or is inside of (s ≤ a skin of 10⁻¹²
+    /// relative to the coordinates, so that a particle projected onto the
+    /// surface keeps its contact), with N the unit normal (shape axes)
+    /// pointing to the allowed side and s the signed distance of the
+    /// sphere's surface.
     #[inline]
     pub fn contacts(&self, q: V3, r: f64, mut each: impl FnMut(f64, V3)) {
+        let skin = SKIN * (1.0 + max_abs(q) + r);
         match (&self.shape, self.side) {
             (Shape::Plane { point, normal }, side) => {
                 let s = dot(sub(q, *point), *normal);
                 match side {
-                    Side::Outside if s - r <= 0.0 => each(s - r, *normal),
-                    Side::Inside if -s - r <= 0.0 => each(-s - r, scale(-1.0, *normal)),
+                    Side::Outside if s - r <= skin => each(s - r, *normal),
+                    Side::Inside if -s - r <= skin => each(-s - r, scale(-1.0, *normal)),
                     _ => {}
                 }
             }
             (Shape::Box { min, max }, Side::Inside) => {
                 for k in 0..3 {
                     let lo = q[k] - r - min[k];
-                    if lo <= 0.0 {
+                    if lo <= skin {
                         let mut n = [0.0; 3];
                         n[k] = 1.0;
                         each(lo, n);
                     }
                     let hi = max[k] - q[k] - r;
-                    if hi <= 0.0 {
+                    if hi <= skin {
                         let mut n = [0.0; 3];
                         n[k] = -1.0;
                         each(hi, n);
@@ -136,7 +305,7 @@ impl Collider {
                         best = (s_hi, n);
                     }
                 }
-                if best.0 <= 0.0 {
+                if best.0 <= skin {
                     each(best.0, best.1);
                 }
             }
@@ -151,8 +320,8 @@ impl Collider {
                     [0.0, 1.0, 0.0]
                 };
                 match side {
-                    Side::Outside if l - radius - r <= 0.0 => each(l - radius - r, n),
-                    Side::Inside if radius - l - r <= 0.0 => each(radius - l - r, scale(-1.0, n)),
+                    Side::Outside if l - radius - r <= skin => each(l - radius - r, n),
+                    Side::Inside if radius - l - r <= skin => each(radius - l - r, scale(-1.0, n)),
                     _ => {}
                 }
             }
@@ -164,14 +333,14 @@ impl Collider {
                         best = (s, *n);
                     }
                 }
-                if best.0 <= 0.0 {
+                if best.0 <= skin {
                     each(best.0, best.1);
                 }
             }
             (Shape::Polyhedron { planes }, Side::Inside) => {
                 for (p, n) in planes {
                     let s = -dot(sub(q, *p), *n) - r;
-                    if s <= 0.0 {
+                    if s <= skin {
                         each(s, scale(-1.0, *n));
                     }
                 }
@@ -179,47 +348,155 @@ impl Collider {
         }
     }
 
-    /// Detect and respond for one particle at time `t`: for each contact,
-    /// if approaching, v ← w + respond(v − w); then project x to the surface.
+    /// The lecture's response for one particle at time `t` with its bare
+    /// formula (no resting detection, no sweep): for each contact, if
+    /// approaching, v ← w + respond(v − w); then project x to the surface.
     /// Returns the largest depth −s found (0 if none).
     #[inline]
     pub fn resolve(&self, t: f64, r: f64, x: &mut V3, v: &mut V3) -> f64 {
-        let (o, w) = self.offset(t);
-        self.resolve_at(o, w, r, x, v)
+        let f = self.frame(t);
+        let input = ContactInput {
+            radius: r,
+            ..ContactInput::default()
+        };
+        self.resolve_particle(&f, &f, &input, x, v).depth
     }
 
-    /// [`Collider::resolve`] with the shape's offset `o` and velocity `w`
-    /// already evaluated (once per step rather than once per particle).
+    /// Detect and respond for one particle, the collider placed at `now`
+    /// (end of the step) and `start` (start of the step):
+    ///
+    /// 1. A bounded obstacle ([`Side::Outside`] box, sphere or polyhedron)
+    ///    is swept when the particle moved further than its radius plus half
+    ///    the obstacle's thinnest extent (relative to the obstacle) in the
+    ///    step: if the segment enters, the particle is put at the entry
+    ///    point and responds with the entry face's normal.
+    /// 2. Otherwise every surface it touches responds with
+    ///    [`respond_contact`] (velocities relative to the surface's material
+    ///    point at the contact) and x is projected onto the surfaces.
+    /// 3. If static friction held a resting contact and the start position
+    ///    is [`Start::Exact`], the particle is put back where it was at the
+    ///    start of the step relative to the collider (the displacement the
+    ///    integrator gave it before the hook is undone; no creep).
     #[inline]
-    pub fn resolve_at(&self, o: V3, w: V3, r: f64, x: &mut V3, v: &mut V3) -> f64 {
-        if let (Shape::Box { min, max }, Side::Inside) = (&self.shape, self.side) {
-            // The room's hot path, written without the callback: passing
-            // the state through a closure's captured references spilled it
-            // to the stack and stalled store-to-load forwarding (half of the
-            // room step in a profile).
-            let (mut xi, mut vi) = (*x, *v);
-            let mut depth: f64 = 0.0;
-            // Axis by axis with constant indices, so that the normal and the
-            // state stay in registers (an array written at a variable index
-            // and read back whole also stalled store forwarding).
-            self.wall::<0>(o, w, r, min, max, &mut xi, &mut vi, &mut depth);
-            self.wall::<1>(o, w, r, min, max, &mut xi, &mut vi, &mut depth);
-            self.wall::<2>(o, w, r, min, max, &mut xi, &mut vi, &mut depth);
-            *x = xi;
-            *v = vi;
-            return depth;
+    pub fn resolve_particle(
+        &self,
+        now: &Frame,
+        start: &Frame,
+        input: &ContactInput,
+        x: &mut V3,
+        v: &mut V3,
+    ) -> Outcome {
+        if now.translation_only
+            && let (Shape::Box { min, max }, Side::Inside) = (&self.shape, self.side)
+        {
+            return self.room(now, start, input, min, max, x, v);
         }
-        let mut depth: f64 = 0.0;
-        let q = sub(*x, o);
-        let mut dx = [0.0; 3];
+        let r = input.radius;
+        let q = now.to_local(*x);
+        if self.side == Side::Outside
+            && !matches!(self.shape, Shape::Plane { .. })
+            && let Start::Exact(s) | Start::Estimate(s) = input.start
+        {
+            let q0 = start.to_local(s);
+            let moved = norm(sub(q, q0));
+            if moved > r + 0.5 * self.shape.thinnest() {
+                let hit = match &self.shape {
+                    Shape::Box { min, max } => {
+                        sweep::polyhedron(q0, q, r, sweep::box_planes(*min, *max))
+                    }
+                    Shape::Polyhedron { planes } => {
+                        sweep::polyhedron(q0, q, r, planes.iter().copied())
+                    }
+                    Shape::Sphere { center, radius } => sweep::sphere(q0, q, r, *center, *radius),
+                    Shape::Plane { .. } => None,
+                };
+                if let Some((tau, n)) = hit {
+                    let qh = add(q0, scale(tau, sub(q, q0)));
+                    let mut acc = Acc::default();
+                    // The contact point is r behind the centre along −N.
+                    let cp = now.to_world(sub(qh, scale(r, n)));
+                    self.hit(now, n, cp, input, v, &mut acc);
+                    *x = now.to_world(qh);
+                    return Outcome {
+                        depth: acc.depth.max(dot(sub(qh, q), n)),
+                        energy: acc.energy,
+                        swept: true,
+                    };
+                }
+            }
+        }
+        let mut acc = Acc::default();
+        let mut dq = [0.0; 3];
         self.contacts(q, r, |s, n| {
-            depth = depth.max(-s);
-            let rel = sub(*v, w);
-            *v = add(w, respond(rel, n, &self.material));
-            dx = add(dx, scale(-s, n));
+            acc.depth = acc.depth.max(-s);
+            let cp = now.to_world(sub(q, scale(s + r, n)));
+            self.hit(now, n, cp, input, v, &mut acc);
+            if s < 0.0 {
+                dq = add(dq, scale(-s, n));
+            }
         });
-        *x = add(*x, dx);
-        depth
+        *x = match (acc.stuck, input.start) {
+            (true, Start::Exact(s)) => now.to_world(start.to_local(s)),
+            _ => now.to_world(add(q, dq)),
+        };
+        Outcome {
+            depth: acc.depth,
+            energy: acc.energy,
+            swept: false,
+        }
+    }
+
+    /// One response at a contact with shape normal `n` and world contact
+    /// point `cp`.
+    #[inline(always)]
+    fn hit(&self, now: &Frame, n: V3, cp: V3, input: &ContactInput, v: &mut V3, acc: &mut Acc) {
+        let nw = now.dir_to_world(n);
+        let w = now.point_velocity(cp);
+        let rel = sub(*v, w);
+        let rest = resting_speed(input.h, -dot(input.accel, nw));
+        let resp = respond_contact(rel, nw, &self.material, rest);
+        acc.energy.collisions += resp.normal_loss;
+        acc.energy.friction += resp.friction_loss;
+        acc.energy.kinematic_work += dot(w, sub(resp.v, rel));
+        acc.stuck |= resp.resting && resp.stuck;
+        *v = add(w, resp.v);
+    }
+
+    /// The room's hot path: a translating (usually static) container box,
+    /// written without the callback: passing the state through a closure's
+    /// captured references spilled it to the stack and stalled
+    /// store-to-load forwarding (half of the room step in a profile).
+    #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
+    fn room(
+        &self,
+        now: &Frame,
+        start: &Frame,
+        input: &ContactInput,
+        min: &V3,
+        max: &V3,
+        x: &mut V3,
+        v: &mut V3,
+    ) -> Outcome {
+        let (mut q, mut vi) = (sub(*x, now.origin), *v);
+        let skin = SKIN * (1.0 + max_abs(q) + input.radius);
+        let mut acc = Acc::default();
+        // Axis by axis with constant indices, so that the normal and the
+        // state stay in registers (an array written at a variable index
+        // and read back whole also stalled store forwarding).
+        self.wall::<0>(now, input, skin, min, max, &mut q, &mut vi, &mut acc);
+        self.wall::<1>(now, input, skin, min, max, &mut q, &mut vi, &mut acc);
+        self.wall::<2>(now, input, skin, min, max, &mut q, &mut vi, &mut acc);
+        *x = match (acc.stuck, input.start) {
+            (true, Start::Exact(s)) => add(now.origin, start.to_local(s)),
+            _ => add(now.origin, q),
+        };
+        *v = vi;
+        Outcome {
+            depth: acc.depth,
+            energy: acc.energy,
+            swept: false,
+        }
     }
 
     /// The two walls of a container box normal to axis `K`.
@@ -227,37 +504,42 @@ impl Collider {
     #[allow(clippy::too_many_arguments)]
     fn wall<const K: usize>(
         &self,
-        o: V3,
-        w: V3,
-        r: f64,
+        now: &Frame,
+        input: &ContactInput,
+        skin: f64,
         min: &V3,
         max: &V3,
-        x: &mut V3,
+        q: &mut V3,
         v: &mut V3,
-        depth: &mut f64,
+        acc: &mut Acc,
     ) {
         let axis = |sign: f64| {
             let mut n = [0.0; 3];
             n[K] = sign;
             n
         };
-        let lo = x[K] - o[K] - r - min[K];
-        if lo <= 0.0 {
-            *depth = depth.max(-lo);
-            *v = add(w, respond(sub(*v, w), axis(1.0), &self.material));
-            x[K] -= lo;
+        let r = input.radius;
+        let lo = q[K] - r - min[K];
+        if lo <= skin {
+            acc.depth = acc.depth.max(-lo);
+            self.hit(now, axis(1.0), now.origin, input, v, acc);
+            if lo < 0.0 {
+                q[K] -= lo;
+            }
         }
-        let hi = max[K] + o[K] - x[K] - r;
-        if hi <= 0.0 {
-            *depth = depth.max(-hi);
-            *v = add(w, respond(sub(*v, w), axis(-1.0), &self.material));
-            x[K] += hi;
+        let hi = max[K] - q[K] - r;
+        if hi <= skin {
+            acc.depth = acc.depth.max(-hi);
+            self.hit(now, axis(-1.0), now.origin, input, v, acc);
+            if hi < 0.0 {
+                q[K] += hi;
+            }
         }
     }
 
     /// Largest depth −s of a sphere of radius `r` at `x` (0 if outside).
     pub fn depth(&self, t: f64, r: f64, x: V3) -> f64 {
-        let q = sub(x, self.offset(t).0);
+        let q = self.frame(t).to_local(x);
         let mut depth: f64 = 0.0;
         self.contacts(q, r, |s, _| depth = depth.max(-s));
         depth
@@ -297,5 +579,27 @@ mod tests {
         );
         assert_eq!(c.depth(0.0, 0.0, [0.0, 2.0, 0.0]), 0.0);
         assert!((c.depth(0.0, 0.0, [0.0, 0.25, 0.0]) - 0.75).abs() < 1e-15);
+    }
+
+    #[test]
+    fn box_and_polyhedron_have_their_eight_corners() {
+        let b = Shape::Box {
+            min: [0.0; 3],
+            max: [1.0, 2.0, 3.0],
+        };
+        let v = b.vertices();
+        assert_eq!(v.len(), 8);
+        assert!(v.contains(&[1.0, 2.0, 3.0]) && v.contains(&[0.0, 2.0, 0.0]));
+        // A tetrahedron.
+        let s = 1.0 / 3f64.sqrt();
+        let t = Shape::Polyhedron {
+            planes: vec![
+                ([0.0; 3], [-1.0, 0.0, 0.0]),
+                ([0.0; 3], [0.0, -1.0, 0.0]),
+                ([0.0; 3], [0.0, 0.0, -1.0]),
+                ([1.0, 0.0, 0.0], [s, s, s]),
+            ],
+        };
+        assert_eq!(t.vertices().len(), 4);
     }
 }

@@ -2,7 +2,9 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::{Energy, Force};
+use super::registry::{BuildCtx, ForceEntry, canonical};
+use super::{Energy, Force, Uniform};
+use crate::error::ParticleError;
 use crate::store::Particles;
 use crate::v3::{V3, dot, get};
 
@@ -24,14 +26,17 @@ impl Gravity {
 
 impl Force for Gravity {
     fn accumulate(&self, p: &Particles, _t: f64, _x: &[f64], _v: &[f64], f: &mut [f64]) {
-        for (fi, &w) in f.chunks_exact_mut(3).zip(p.inv_mass()) {
+        p.inv_mass().for_each_run(|r, w| {
             if w > 0.0 {
                 let m = 1.0 / w;
-                fi[0] += m * self.g[0];
-                fi[1] += m * self.g[1];
-                fi[2] += m * self.g[2];
+                let mg = [m * self.g[0], m * self.g[1], m * self.g[2]];
+                for fi in f[3 * r.start..3 * r.end].chunks_exact_mut(3) {
+                    fi[0] += mg[0];
+                    fi[1] += mg[1];
+                    fi[2] += mg[2];
+                }
             }
-        }
+        });
     }
     fn add_dx(
         &self,
@@ -46,14 +51,38 @@ impl Force for Gravity {
     }
     fn energy(&self, p: &Particles, _t: f64, x: &[f64]) -> Energy {
         let mut u = 0.0;
-        for (i, &w) in p.inv_mass().iter().enumerate() {
+        p.inv_mass().for_each_run(|r, w| {
             if w > 0.0 {
-                u -= dot(self.g, get(x, i)) / w;
+                let mut s = 0.0;
+                for i in r {
+                    s += dot(self.g, get(x, i));
+                }
+                u -= s / w;
             }
-        }
+        });
         Energy {
             potential: u,
             spring: 0.0,
         }
     }
+    fn uniform(&self, _t: f64) -> Uniform {
+        Uniform {
+            accel: self.g,
+            ..Uniform::ZERO
+        }
+    }
 }
+
+fn build(v: &serde_json::Value, ctx: &BuildCtx) -> Result<Box<dyn Force + Send>, ParticleError> {
+    let g: V3 = ctx.parse(v)?;
+    crate::validate::check_v3(g, || ctx.at.clone())?;
+    Ok(Box::new(Gravity::new(g)))
+}
+
+/// `"gravity": [gx, gy, gz]` (m/s²).
+pub(crate) const ENTRY: ForceEntry = ForceEntry {
+    key: "gravity",
+    summary: "uniform gravity F = m g; the value is the vector g (m/s²)",
+    build,
+    canonical: canonical::<V3>,
+};

@@ -2,9 +2,14 @@
 //! of Forces": "if each particle is fish, they need attractive forces to
 //! school and repulsive forces to avoid collisions").
 
+use std::cell::RefCell;
+
 use serde::{Deserialize, Serialize};
 
+use super::registry::{BuildCtx, ForceEntry, canonical};
 use super::{Energy, Force};
+use crate::collide::HashGrid;
+use crate::error::ParticleError;
 use crate::store::Particles;
 use crate::v3::{add, add_pair, dot, get, norm, scale, sub};
 
@@ -13,8 +18,17 @@ use crate::v3::{add, add_pair, dot, get, norm, scale, sub};
 /// of dynamic particles closer than `cutoff`, so with d̂ from j to i
 /// Fᵢ = −U′(r) d̂ = (C_r/ℓ_r e^{−r/ℓ_r} − C_a/ℓ_a e^{−r/ℓ_a}) d̂:
 /// short-range repulsion (ℓ_r < ℓ_a, C_r > C_a) and longer-range
-/// attraction. O(n²); meant for flocks of hundreds.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+/// attraction.
+///
+/// Pairs are found with a hashed grid of cell `cutoff`, so a force
+/// evaluation is O(n) at fixed density rather than O(n²), and it finds
+/// exactly the pairs closer than the cutoff (the grid adds no error). The
+/// cutoff itself truncates the force: what is dropped per pair is at most
+/// |U′(r_c)| ≤ C_r/ℓ_r e^{−r_c/ℓ_r} + C_a/ℓ_a e^{−r_c/ℓ_a}
+/// ([`Pairwise::truncation`]), and the force jumps by that much at r_c
+/// (the potential is not shifted, so energy is conserved only up to pairs
+/// crossing the cutoff).
+#[derive(Debug, Clone, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Pairwise {
     /// Repulsion strength C_r (J).
@@ -27,9 +41,47 @@ pub struct Pairwise {
     pub attraction_length: f64,
     /// Pairs farther apart than this do not interact (m).
     pub cutoff: f64,
+    #[serde(skip)]
+    grid: RefCell<HashGrid>,
+}
+
+impl PartialEq for Pairwise {
+    fn eq(&self, o: &Self) -> bool {
+        (
+            self.repulsion,
+            self.repulsion_length,
+            self.attraction,
+            self.attraction_length,
+            self.cutoff,
+        ) == (
+            o.repulsion,
+            o.repulsion_length,
+            o.attraction,
+            o.attraction_length,
+            o.cutoff,
+        )
+    }
 }
 
 impl Pairwise {
+    /// The swarm force with these constants.
+    pub fn new(
+        repulsion: f64,
+        repulsion_length: f64,
+        attraction: f64,
+        attraction_length: f64,
+        cutoff: f64,
+    ) -> Self {
+        Pairwise {
+            repulsion,
+            repulsion_length,
+            attraction,
+            attraction_length,
+            cutoff,
+            grid: RefCell::new(HashGrid::new()),
+        }
+    }
+
     /// −U′(r) and its derivative −U″(r).
     fn f_and_df(&self, r: f64) -> (f64, f64) {
         let er = (-r / self.repulsion_length).exp();
@@ -41,27 +93,37 @@ impl Pairwise {
         (f, df)
     }
 
+    /// Bound on the force a pair just beyond the cutoff would have felt (N).
+    pub fn truncation(&self) -> f64 {
+        let r = self.cutoff;
+        self.repulsion.abs() / self.repulsion_length * (-r / self.repulsion_length).exp()
+            + self.attraction.abs() / self.attraction_length * (-r / self.attraction_length).exp()
+    }
+
     fn for_pairs(
         &self,
         p: &Particles,
         x: &[f64],
         mut each: impl FnMut(usize, usize, [f64; 3], f64),
     ) {
-        let w = p.inv_mass();
-        for i in 0..w.len() {
-            if w[i] == 0.0 {
+        let mut grid = self.grid.borrow_mut();
+        grid.build(x, self.cutoff);
+        for k in 0..grid.sorted().len() {
+            let i = grid.sorted()[k] as usize;
+            if p.inv_mass_of(i) == 0.0 {
                 continue;
             }
-            for (j, &wj) in w.iter().enumerate().skip(i + 1) {
-                if wj == 0.0 {
-                    continue;
+            let xi = get(x, i);
+            grid.for_each_neighbour(xi, |j| {
+                if j <= i || p.inv_mass_of(j) == 0.0 {
+                    return;
                 }
-                let d = sub(get(x, i), get(x, j));
+                let d = sub(xi, get(x, j));
                 let r = norm(d);
                 if r > 0.0 && r < self.cutoff {
                     each(i, j, d, r);
                 }
-            }
+            });
         }
     }
 }
@@ -105,3 +167,27 @@ impl Force for Pairwise {
         }
     }
 }
+
+fn build(v: &serde_json::Value, ctx: &BuildCtx) -> Result<Box<dyn Force + Send>, ParticleError> {
+    use crate::validate::{FINITE, check};
+    let fl: Pairwise = ctx.parse(v)?;
+    for (name, val) in [("repulsion", fl.repulsion), ("attraction", fl.attraction)] {
+        check(true, || ctx.field(name), val, FINITE)?;
+    }
+    for (name, val) in [
+        ("repulsion_length", fl.repulsion_length),
+        ("attraction_length", fl.attraction_length),
+        ("cutoff", fl.cutoff),
+    ] {
+        check(val > 0.0, || ctx.field(name), val, "> 0")?;
+    }
+    Ok(Box::new(fl))
+}
+
+/// `"flock": { "repulsion", "repulsion_length", "attraction", "attraction_length", "cutoff" }`.
+pub(crate) const ENTRY: ForceEntry = ForceEntry {
+    key: "flock",
+    summary: "Morse swarm attraction/repulsion between dynamic particles within a cutoff",
+    build,
+    canonical: canonical::<Pairwise>,
+};
