@@ -81,7 +81,7 @@ pub(crate) fn step<F: Force>(
                     h: dt,
                     start: Start::Exact(x0),
                 };
-                for (c, (now, then)) in cols.iter().zip(fr.iter()) {
+                for (c, [now, then, _]) in cols.iter().zip(fr.iter()) {
                     let o = c.resolve_particle(now, then, &input, &mut xn, &mut vn);
                     depth = depth.max(o.depth);
                     energy.collisions += m * o.energy.collisions;

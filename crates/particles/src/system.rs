@@ -95,8 +95,8 @@ struct Hooks {
     x_start: RefCell<Vec<f64>>,
     /// Contact energies since t = 0.
     energy: Cell<ContactEnergy>,
-    /// (now, start) frames of the colliders for the current hook.
-    frames: RefCell<Vec<(Frame, Frame)>>,
+    /// (now, start, end) frames of the colliders for the current hook.
+    frames: RefCell<Vec<[Frame; 3]>>,
 }
 
 impl<F: Force> ParticleSystem<F> {
@@ -166,6 +166,10 @@ impl<F: Force> ParticleSystem<F> {
         self.colliders
             .iter()
             .any(|c| c.material.static_friction > 0.0)
+            || self
+                .contacts
+                .as_ref()
+                .is_some_and(|c| c.material.static_friction > 0.0)
     }
 
     /// The uniform part of the forces at t (gravity; see [`Uniform`]).
@@ -204,14 +208,19 @@ impl<F: Force> ParticleSystem<F> {
         self.hooks.last.set(t);
     }
 
-    /// The collider frames at `t` and at the step's start, in a buffer
-    /// reused between hooks.
-    pub(crate) fn frames(&self, t: f64) -> std::cell::Ref<'_, Vec<(Frame, Frame)>> {
+    /// The collider frames at `t`, at the step's start and at its end, in
+    /// a buffer reused between hooks.
+    pub(crate) fn frames(&self, t: f64) -> std::cell::Ref<'_, Vec<[Frame; 3]>> {
         {
             let mut f = self.hooks.frames.borrow_mut();
             f.clear();
             let t0 = self.hooks.start.get();
-            f.extend(self.colliders.iter().map(|c| (c.frame(t), c.frame(t0))));
+            let t1 = t0 + self.hooks.dt.get();
+            f.extend(
+                self.colliders
+                    .iter()
+                    .map(|c| [c.frame(t), c.frame(t0), c.frame(t1)]),
+            );
         }
         self.hooks.frames.borrow()
     }
@@ -231,17 +240,18 @@ impl<F: Force> ParticleSystem<F> {
         };
         let mut depth: f64 = 0.0;
         let mut energy = ContactEnergy::default();
+        let xs = self.hooks.x_start.borrow();
         if let Some(c) = &self.contacts {
-            depth = depth.max(c.resolve_pressed(&self.particles, x, v, &press));
+            let known = (start == StartMode::Known && !xs.is_empty()).then_some(&xs[..]);
+            depth = depth.max(c.resolve_pressed(&self.particles, x, v, &press, known));
             energy += c.stats().energy;
         }
         if !self.colliders.is_empty() {
             let frames = self.frames(t);
-            let xs = self.hooks.x_start.borrow();
             let dt = t - self.hooks.start.get();
             // Collider-outer order: each particle still meets the colliders
             // in list order, and a collider's frame is evaluated once.
-            for (c, (now, then)) in self.colliders.iter().zip(frames.iter()) {
+            for (c, [now, then, end]) in self.colliders.iter().zip(frames.iter()) {
                 self.particles.inv_mass().for_each_run(|r, w| {
                     if w == 0.0 {
                         return;
@@ -256,6 +266,7 @@ impl<F: Force> ParticleSystem<F> {
                             h,
                             start: match start {
                                 StartMode::Unknown => Start::Unknown,
+                                StartMode::Drift => Start::Drift { end: *end, dt: h },
                                 StartMode::Known if !xs.is_empty() => Start::Exact(get(&xs, i)),
                                 StartMode::Known => Start::Estimate(sub(xi, scale(dt, vi))),
                             },
@@ -337,8 +348,10 @@ impl<F: Force> ParticleSystem<F> {
 
 #[derive(Clone, Copy, PartialEq)]
 enum StartMode {
-    /// Positions unchanged since the last hook (half step), or unknown.
+    /// Unknown (a hook outside a step).
     Unknown,
+    /// Positions unchanged since the step began (the half-step hook).
+    Drift,
     /// From the buffer if kept, else estimated as x − Δt v.
     Known,
 }
@@ -390,7 +403,7 @@ impl<F: Force> MechanicalSystem for ParticleSystem<F> {
             self.particles.prescribe(t, x, v);
             StartMode::Known
         } else {
-            StartMode::Unknown
+            StartMode::Drift
         };
         // Resting detection at the step's resolution; a hook called
         // outside a step (no time since the last response) applies the

@@ -175,16 +175,22 @@ impl BallContacts {
     /// formulas (no resting detection); returns the largest overlap found
     /// before resolution (m).
     pub fn resolve(&self, p: &Particles, x: &mut [f64], v: &mut [f64]) -> f64 {
-        self.resolve_pressed(p, x, v, &Pressing::default())
+        self.resolve_pressed(p, x, v, &Pressing::default(), None)
     }
 
-    /// [`BallContacts::resolve`] with resting detection from `press`.
+    /// [`BallContacts::resolve`] with resting detection from `press` and,
+    /// if the positions at the start of the step are given, the sticking
+    /// correction: a resting pair held by static friction gets back the
+    /// tangential part of its relative position at the start of the step
+    /// (shared in inverse-mass proportion, so the centre of mass stays), so
+    /// a ball held on another does not creep.
     pub fn resolve_pressed(
         &self,
         p: &Particles,
         x: &mut [f64],
         v: &mut [f64],
         press: &Pressing,
+        start: Option<&[f64]>,
     ) -> f64 {
         if !p.has_radius() || self.cell <= 0.0 {
             return 0.0;
@@ -208,7 +214,10 @@ impl BallContacts {
                 let rr = ri + p.radius_of(j);
                 let d2 = dot(d, d);
                 let wj = p.inv_mass_of(j);
-                if d2 >= rr * rr || wi + wj == 0.0 {
+                // Touching within a relative skin of 10⁻¹² counts (a pair
+                // pushed apart sits at rr ± ulps).
+                let rs = rr * (1.0 + 1e-12);
+                if d2 >= rs * rs || wi + wj == 0.0 {
                     return;
                 }
                 st.overlaps += 1;
@@ -220,8 +229,10 @@ impl BallContacts {
                     [0.0, 1.0, 0.0]
                 };
                 depth = depth.max(rr - dist);
+                let push = (rr - dist).max(0.0) / (wi + wj);
                 let (vi, vj) = (get(v, i), get(v, j));
                 let rel = sub(vi, vj);
+                let mut stuck = false;
                 if dot(rel, n) < 0.0 {
                     st.impulses += 1;
                     let rest = resting_speed(
@@ -229,6 +240,7 @@ impl BallContacts {
                         dot(press.of(wi), n).abs().max(dot(press.of(wj), n).abs()),
                     );
                     let resp = respond_contact(rel, n, &mat, rest);
+                    stuck = resp.resting && resp.stuck;
                     let dv = sub(resp.v, rel);
                     let w = wi + wj;
                     set(v, i, add(vi, scale(wi / w, dv)));
@@ -244,11 +256,15 @@ impl BallContacts {
                         st.energy.kinematic_work -= dot(vi, dv) / wj;
                     }
                 }
-                let push = (rr - dist) / (wi + wj);
-                let (pa, pb) = (push * wi, push * wj);
-                xi = add(xi, scale(pa, n));
+                let mut corr = scale(push, n);
+                if stuck && let Some(xs) = start {
+                    // Relative tangential displacement of the step, undone.
+                    let e = sub(d, sub(get(xs, i), get(xs, j)));
+                    corr = sub(corr, scale(1.0 / (wi + wj), sub(e, scale(dot(e, n), n))));
+                }
+                xi = add(xi, scale(wi, corr));
                 set(x, i, xi);
-                set(x, j, sub(xj, scale(pb, n)));
+                set(x, j, sub(xj, scale(wj, corr)));
             });
         }
         self.stats.set(st);

@@ -131,6 +131,19 @@ pub enum Start {
     /// Estimated as x − Δt v (world): good enough to sweep a fast
     /// particle, not to correct a held one.
     Estimate(V3),
+    /// The particle has not moved since the step began (the half-step hook
+    /// of `lecture_newmark`), and the step ends at frame `end` after `dt`:
+    /// the surface velocity the response uses is the secant of its contact
+    /// point's path over the step (where the drift must take a particle to
+    /// keep it on that point), so a held particle stays on a rotating
+    /// surface, and the friction budget pays for that turn: held as long as
+    /// ω²r ≤ μ_s g, as in a one-hook scheme.
+    Drift {
+        /// The collider's frame at the end of the step.
+        end: Frame,
+        /// Step length (s).
+        dt: f64,
+    },
 }
 
 /// One particle's side of a collision response besides its state.
@@ -376,7 +389,8 @@ impl Collider {
     /// 3. If static friction held a resting contact and the start position
     ///    is [`Start::Exact`], the particle is put back where it was at the
     ///    start of the step relative to the collider (the displacement the
-    ///    integrator gave it before the hook is undone; no creep).
+    ///    integrator gave it before the hook is undone; no creep); with
+    ///    [`Start::Drift`] it leaves on the secant of its contact point.
     #[inline]
     pub fn resolve_particle(
         &self,
@@ -415,7 +429,7 @@ impl Collider {
                     let mut acc = Acc::default();
                     // The contact point is r behind the centre along −N.
                     let cp = now.to_world(sub(qh, scale(r, n)));
-                    self.hit(now, n, cp, input, v, &mut acc);
+                    self.hit(now, start, n, cp, input, v, &mut acc);
                     *x = now.to_world(qh);
                     return Outcome {
                         depth: acc.depth.max(dot(sub(qh, q), n)),
@@ -430,7 +444,7 @@ impl Collider {
         self.contacts(q, r, |s, n| {
             acc.depth = acc.depth.max(-s);
             let cp = now.to_world(sub(q, scale(s + r, n)));
-            self.hit(now, n, cp, input, v, &mut acc);
+            self.hit(now, start, n, cp, input, v, &mut acc);
             if s < 0.0 {
                 dq = add(dq, scale(-s, n));
             }
@@ -447,11 +461,27 @@ impl Collider {
     }
 
     /// One response at a contact with shape normal `n` and world contact
-    /// point `cp`.
+    /// point `cp`. The surface moves at its material point's velocity, or,
+    /// before a drift ([`Start::Drift`]), at the secant velocity that point
+    /// has over the step: the velocity a particle must leave with to stay
+    /// on it.
     #[inline(always)]
-    fn hit(&self, now: &Frame, n: V3, cp: V3, input: &ContactInput, v: &mut V3, acc: &mut Acc) {
+    #[allow(clippy::too_many_arguments)]
+    fn hit(
+        &self,
+        now: &Frame,
+        start: &Frame,
+        n: V3,
+        cp: V3,
+        input: &ContactInput,
+        v: &mut V3,
+        acc: &mut Acc,
+    ) {
         let nw = now.dir_to_world(n);
-        let w = now.point_velocity(cp);
+        let w = match input.start {
+            Start::Drift { end, dt } => scale(1.0 / dt, sub(end.to_world(start.to_local(cp)), cp)),
+            _ => now.point_velocity(cp),
+        };
         let rel = sub(*v, w);
         let rest = resting_speed(input.h, -dot(input.accel, nw));
         let resp = respond_contact(rel, nw, &self.material, rest);
@@ -484,9 +514,9 @@ impl Collider {
         // Axis by axis with constant indices, so that the normal and the
         // state stay in registers (an array written at a variable index
         // and read back whole also stalled store forwarding).
-        self.wall::<0>(now, input, skin, min, max, &mut q, &mut vi, &mut acc);
-        self.wall::<1>(now, input, skin, min, max, &mut q, &mut vi, &mut acc);
-        self.wall::<2>(now, input, skin, min, max, &mut q, &mut vi, &mut acc);
+        self.wall::<0>(now, start, input, skin, min, max, &mut q, &mut vi, &mut acc);
+        self.wall::<1>(now, start, input, skin, min, max, &mut q, &mut vi, &mut acc);
+        self.wall::<2>(now, start, input, skin, min, max, &mut q, &mut vi, &mut acc);
         *x = match (acc.stuck, input.start) {
             (true, Start::Exact(s)) => add(now.origin, start.to_local(s)),
             _ => add(now.origin, q),
@@ -505,6 +535,7 @@ impl Collider {
     fn wall<const K: usize>(
         &self,
         now: &Frame,
+        start: &Frame,
         input: &ContactInput,
         skin: f64,
         min: &V3,
@@ -522,7 +553,7 @@ impl Collider {
         let lo = q[K] - r - min[K];
         if lo <= skin {
             acc.depth = acc.depth.max(-lo);
-            self.hit(now, axis(1.0), now.origin, input, v, acc);
+            self.hit(now, start, axis(1.0), now.origin, input, v, acc);
             if lo < 0.0 {
                 q[K] -= lo;
             }
@@ -530,7 +561,7 @@ impl Collider {
         let hi = max[K] - q[K] - r;
         if hi <= skin {
             acc.depth = acc.depth.max(-hi);
-            self.hit(now, axis(-1.0), now.origin, input, v, acc);
+            self.hit(now, start, axis(-1.0), now.origin, input, v, acc);
             if hi < 0.0 {
                 q[K] += hi;
             }
