@@ -122,14 +122,20 @@ pub(crate) fn check_fields(fields: &mut [Field], at: &str) -> Result<(), Particl
     Ok(())
 }
 
-/// Largest Δt·k_d/m accepted for a damper k_d between particles of mass m
-/// (springs, drag): the implicit velocity solve M − (Δt/2)∂F/∂v of
-/// `lecture_newmark` has a condition number growing like Δt·k_d/m, and past
-/// this bound its CG no longer converges within its 10⁴ iterations (see
-/// `tests/limits.rs`, which measures where it stops converging).
+/// Largest Δt·k_d/m accepted for a damper k_d acting on a particle of mass
+/// m (springs, cloth, drag): past it the damping time m/k_d is below 10⁻⁶Δt
+/// (motion along the damper is frozen within a step) and the implicit
+/// velocity solve M − (Δt/2)∂F/∂v of `lecture_newmark` grows
+/// ill-conditioned. Measured on the shipped cloth (15 × 15, `tests/limits.rs`):
+/// CG needs 15 iterations per step at its own Δt k_d/m = 0.05, 456 at 10⁶,
+/// 1256 at 10⁸, 5008 at 3·10⁹, and fails (10⁴ iterations) at 10¹⁰; the
+/// issue's k_d = 1.8·10¹⁹ kg/s is 1.8·10¹⁸.
 pub const MAX_DAMPING_RATIO: f64 = 1e6;
 
-/// Largest Δt²·k/m accepted for a spring k on mass m: the implicit Newmark
-/// matrix M − βΔt²∂F/∂x grows like it, and an Ω = Δt√(k/m) of 10³ is
-/// three orders of magnitude past any explicit scheme's limit (2 to 2.8).
-pub const MAX_STIFFNESS_RATIO: f64 = 1e6;
+/// Largest Δt²·k/m accepted for a spring k on a particle of mass m
+/// (Ω = Δt√(k/m) ≤ 100, fifty times past any explicit scheme's limit of 2
+/// to 2.8). Measured on the shipped cloth with `average_acceleration`: CG
+/// needs 9 iterations per step at its own 0.05, 286 at 10², 879 at 10⁴, and
+/// at 10⁶ the Newton matrix of the buckling sheet stops being positive
+/// definite after 3700 iterations per step.
+pub const MAX_STIFFNESS_RATIO: f64 = 1e4;

@@ -267,7 +267,7 @@ impl Force for Springs {
 
 /// Check a spring's ends and coefficients: ends exist and differ,
 /// k, k_d, L ≥ 0 and, for the lighter dynamic end of mass m,
-/// Δt²k/m ≤ 10⁶ and Δt k_d/m ≤ 10⁶ ([`crate::validate`]).
+/// Δt²k/m ≤ 10⁴ and Δt k_d/m ≤ 10⁶ ([`crate::validate`]).
 pub(crate) fn check_spring(
     s: &Spring,
     p: &Particles,
@@ -296,7 +296,7 @@ pub(crate) fn check_spring(
         dt * dt * s.k * w <= MAX_STIFFNESS_RATIO,
         || format!("{at}.k"),
         s.k,
-        "<= 1e6 m/dt^2 (dt^2 k/m <= 1e6 for the lighter end)",
+        "<= 1e4 m/dt^2 (dt^2 k/m <= 1e4 for the lighter end)",
     )?;
     check(
         dt * s.kd * w <= MAX_DAMPING_RATIO,

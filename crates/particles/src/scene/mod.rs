@@ -296,7 +296,7 @@ impl Scene {
                 spec.dt * spec.dt * cl.k / cl.mass <= MAX_STIFFNESS_RATIO,
                 || format!("{at}.k"),
                 cl.k,
-                "<= 1e6 mass/dt^2 (dt^2 k/m <= 1e6)",
+                "<= 1e4 mass/dt^2 (dt^2 k/m <= 1e4)",
             )?;
             check(
                 spec.dt * cl.kd / cl.mass <= MAX_DAMPING_RATIO,
