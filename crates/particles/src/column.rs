@@ -118,6 +118,16 @@ impl<T: Copy + PartialEq> Column<T> {
         }
     }
 
+    /// Store one value per particle from now on (so that [`Column::set`]
+    /// never allocates: attributes that change during a run, like an
+    /// emitter's inverse masses).
+    pub fn make_dense(&mut self) {
+        if let Repr::Runs { .. } = self.repr {
+            let dense = (0..self.len).map(|i| self.get(i)).collect();
+            self.repr = Repr::Dense(dense);
+        }
+    }
+
     /// Value of particle `i`.
     #[inline]
     #[track_caller]

@@ -86,7 +86,9 @@ fn splitmix(state: &mut u64) -> f64 {
 
 impl Emitter {
     /// Add the pool to `p` (inert particles at the nozzle) and return the
-    /// emitter; `spec.direction` must be a unit vector.
+    /// emitter; `spec.direction` must be a unit vector. Call
+    /// [`Particles::make_mutable`] once all particles are in (the scene
+    /// loader does), so births and deaths allocate nothing.
     pub fn new(spec: EmitterSpec, p: &mut Particles) -> Emitter {
         let base = p.len();
         let pool = spec.pool() as usize;

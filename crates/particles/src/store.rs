@@ -161,6 +161,17 @@ impl Particles {
             .set(i, t);
     }
 
+    /// Store inverse masses and birth times one per particle, so that
+    /// births and deaths during a run ([`Particles::set_inv_mass`],
+    /// [`Particles::set_birth`]) never allocate.
+    pub fn make_mutable(&mut self) {
+        self.inv_mass.make_dense();
+        let n = self.len();
+        self.birth
+            .get_or_insert_with(|| Column::uniform(n, 0.0))
+            .make_dense();
+    }
+
     /// Make particle `i` dynamic with inverse mass `w` (> 0) or inert
     /// (`w` = 0; not on any path, it stays where it is); emitters use it
     /// for births and deaths.

@@ -511,12 +511,17 @@ impl Collider {
         let (mut q, mut vi) = (sub(*x, now.origin), *v);
         let skin = SKIN * (1.0 + max_abs(q) + input.radius);
         let mut acc = Acc::default();
+        // The whole box moves as one: one surface velocity.
+        let w = match input.start {
+            Start::Drift { end, dt } => scale(1.0 / dt, sub(end.origin, start.origin)),
+            _ => now.velocity,
+        };
         // Axis by axis with constant indices, so that the normal and the
         // state stay in registers (an array written at a variable index
         // and read back whole also stalled store forwarding).
-        self.wall::<0>(now, start, input, skin, min, max, &mut q, &mut vi, &mut acc);
-        self.wall::<1>(now, start, input, skin, min, max, &mut q, &mut vi, &mut acc);
-        self.wall::<2>(now, start, input, skin, min, max, &mut q, &mut vi, &mut acc);
+        self.wall::<0>(w, input, skin, min, max, &mut q, &mut vi, &mut acc);
+        self.wall::<1>(w, input, skin, min, max, &mut q, &mut vi, &mut acc);
+        self.wall::<2>(w, input, skin, min, max, &mut q, &mut vi, &mut acc);
         *x = match (acc.stuck, input.start) {
             (true, Start::Exact(s)) => add(now.origin, start.to_local(s)),
             _ => add(now.origin, q),
@@ -534,8 +539,7 @@ impl Collider {
     #[allow(clippy::too_many_arguments)]
     fn wall<const K: usize>(
         &self,
-        now: &Frame,
-        start: &Frame,
+        w: V3,
         input: &ContactInput,
         skin: f64,
         min: &V3,
@@ -544,16 +548,11 @@ impl Collider {
         v: &mut V3,
         acc: &mut Acc,
     ) {
-        let axis = |sign: f64| {
-            let mut n = [0.0; 3];
-            n[K] = sign;
-            n
-        };
         let r = input.radius;
         let lo = q[K] - r - min[K];
         if lo <= skin {
             acc.depth = acc.depth.max(-lo);
-            self.hit(now, start, axis(1.0), now.origin, input, v, acc);
+            self.hit_axis::<K>(1.0, w, input, v, acc);
             if lo < 0.0 {
                 q[K] -= lo;
             }
@@ -561,11 +560,59 @@ impl Collider {
         let hi = max[K] - q[K] - r;
         if hi <= skin {
             acc.depth = acc.depth.max(-hi);
-            self.hit(now, start, axis(-1.0), now.origin, input, v, acc);
+            self.hit_axis::<K>(-1.0, w, input, v, acc);
             if hi < 0.0 {
                 q[K] += hi;
             }
         }
+    }
+
+    /// [`Collider::hit`] for the axis normal `sign`·e_K of a box wall,
+    /// without the general normal's dot products: the same formula
+    /// ([`respond_contact`]) with V·N = sign·V_K and V_T the other two
+    /// components.
+    #[inline(always)]
+    fn hit_axis<const K: usize>(
+        &self,
+        sign: f64,
+        w: V3,
+        input: &ContactInput,
+        v: &mut V3,
+        acc: &mut Acc,
+    ) {
+        let rel = sub(*v, w);
+        let vn = sign * rel[K];
+        if vn >= 0.0 {
+            return;
+        }
+        let m = &self.material;
+        let rest = resting_speed(input.h, -sign * input.accel[K]);
+        let resting = -vn <= rest;
+        let c = if resting { 0.0 } else { m.restitution };
+        let (e, f) = ((K + 1) % 3, (K + 2) % 3);
+        let vt = (rel[e] * rel[e] + rel[f] * rel[f]).sqrt();
+        let jn = (1.0 + c) * -vn;
+        let mut stuck = false;
+        let factor = if vt > 0.0 {
+            if 1.0 - m.static_friction * jn / vt <= 0.0 {
+                stuck = true;
+                0.0
+            } else {
+                (1.0 - m.kinetic_friction * jn / vt).max(0.0)
+            }
+        } else {
+            stuck = m.static_friction > 0.0;
+            0.0
+        };
+        let mut out = rel;
+        out[e] = factor * rel[e];
+        out[f] = factor * rel[f];
+        out[K] = -c * rel[K];
+        acc.energy.collisions += 0.5 * (1.0 - c * c) * vn * vn;
+        acc.energy.friction += 0.5 * (1.0 - factor * factor) * vt * vt;
+        acc.energy.kinematic_work += dot(w, sub(out, rel));
+        acc.stuck |= resting && stuck;
+        *v = add(w, out);
     }
 
     /// Largest depth −s of a sphere of radius `r` at `x` (0 if outside).

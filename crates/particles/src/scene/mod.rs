@@ -351,6 +351,9 @@ impl Scene {
             .iter()
             .map(|e| Emitter::new(e.clone(), &mut p))
             .collect();
+        if !emitters.is_empty() {
+            p.make_mutable();
+        }
 
         // Forces, in registry order; unknown keys are errors.
         let reg = registry();
