@@ -122,7 +122,7 @@ fn walls(
                     m * (0.5 * (1.0 - c * c) * vn * vn + 0.5 * (1.0 - factor * factor) * vt * vt);
                 vi[e] *= factor;
                 vi[f] *= factor;
-                vi[d] = -c * vi[d];
+                vi[d] *= -c;
             }
             if s < 0.0 {
                 xi[d] += sign * -s;

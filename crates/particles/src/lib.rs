@@ -2,7 +2,7 @@
 //!
 //! The lecture's slides "Particle" to "Friction" as a library: particles in
 //! structure-of-arrays storage with only the attributes a scene uses
-//! ([`Particles`], attributes as runs of equal values, [`column`]);
+//! ([`Particles`], attributes as runs of equal values, [`mod@column`]);
 //! dynamic and kinematic ("infinite mass") particles; forces composed as
 //! tuples or as an open list built from a registry ([`Force`],
 //! [`ForceList`], [`force::registry`]); colliders that may move and spin,

@@ -93,6 +93,9 @@ pub struct Camera {
     size: (u32, u32),
 }
 
+/// Pixels kept free at the top of a picture for the caption and legend.
+pub const BAND: u32 = 28;
+
 impl Camera {
     /// The axes of a view.
     pub fn axes(view: View, cam: CameraSpec) -> (V3, V3) {
@@ -144,13 +147,19 @@ impl Camera {
         }
     }
 
+    /// The drawing area below the caption band (pixels).
+    fn area(&self) -> (f64, f64) {
+        let (w, h) = (self.size.0 as f64, self.size.1 as f64);
+        (w, (h - BAND as f64).max(8.0))
+    }
+
     /// Pixel position of p.
     pub fn px(&self, p: V3) -> (i32, i32) {
         let q = [dot(self.right, p), dot(self.up, p)];
-        let (w, h) = (self.size.0 as f64, self.size.1 as f64);
+        let (w, h) = self.area();
         let m = w.min(h);
         let x = (q[0] - self.lo[0]) / self.span * m + (w - m) / 2.0;
-        let y = h - ((q[1] - self.lo[1]) / self.span * m + (h - m) / 2.0);
+        let y = BAND as f64 + h - ((q[1] - self.lo[1]) / self.span * m + (h - m) / 2.0);
         (x.round() as i32, y.round() as i32)
     }
 
@@ -161,7 +170,8 @@ impl Camera {
 
     /// Pixels of a length l.
     pub fn len(&self, l: f64) -> i32 {
-        (l / self.span * self.size.0.min(self.size.1) as f64).round() as i32
+        let (w, h) = self.area();
+        (l / self.span * w.min(h)).round() as i32
     }
 
     /// World length of the picture's shorter side.
@@ -396,32 +406,32 @@ fn legend<DB: DrawingBackend>(
 ) -> Result<(), String> {
     let e = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
     let (w, _) = area.dim_in_pixel();
-    let style = (FONT_NAME, 14).into_font().color(&BLACK);
-    let x0 = w as i32 - 118;
+    let style = (FONT_NAME, 13).into_font().color(&BLACK);
+    let y = (BAND / 2) as i32;
     match mode {
         ColorBy::Charge => {
-            area.draw(&Rectangle::new(
-                [(x0 - 6, 6), (w as i32 - 6, 66)],
-                WHITE.mix(0.85).filled(),
-            ))
-            .map_err(e)?;
-            for (k, (c, label)) in [
-                (POSITIVE, "+ charge"),
-                (NEGATIVE, "− charge"),
-                (NEUTRAL, "no charge"),
+            let q = scene.system.particles().charge();
+            let has = |f: fn(f64) -> bool| q.is_some_and(|q| q.iter().any(f));
+            let items: Vec<(RGBColor, &str)> = [
+                (POSITIVE, "+ charge", has(|q| q > 0.0)),
+                (NEGATIVE, "− charge", has(|q| q < 0.0)),
+                (NEUTRAL, "no charge", has(|q| q == 0.0)),
             ]
             .into_iter()
-            .enumerate()
-            {
-                let y = 16 + 18 * k as i32;
-                area.draw(&Circle::new((x0 + 6, y), 5, c.filled()))
+            .filter(|i| i.2)
+            .map(|i| (i.0, i.1))
+            .collect();
+            let mut x = w as i32 - 8 - 82 * items.len() as i32;
+            for (c, label) in items {
+                area.draw(&Circle::new((x + 6, y), 5, c.filled()))
                     .map_err(e)?;
-                area.draw(&Circle::new((x0 + 6, y), 5, darker(c).stroke_width(1)))
+                area.draw(&Circle::new((x + 6, y), 5, darker(c).stroke_width(1)))
                     .map_err(e)?;
                 if text {
-                    area.draw(&Text::new(label, (x0 + 16, y - 7), style.clone()))
+                    area.draw(&Text::new(label, (x + 15, y - 7), style.clone()))
                         .map_err(e)?;
                 }
+                x += 82;
             }
         }
         ColorBy::Age => {
@@ -430,19 +440,19 @@ fn legend<DB: DrawingBackend>(
                 .iter()
                 .map(|e| e.spec.lifetime)
                 .fold(0.0, f64::max);
-            let (bx, by, bw) = (x0, 12, 100);
+            let (bw, bx) = (90, w as i32 - 200);
             for k in 0..bw {
                 let c = age_color(k as f64 / (bw - 1) as f64);
                 area.draw(&Rectangle::new(
-                    [(bx + k, by), (bx + k + 1, by + 10)],
+                    [(bx + k, y - 5), (bx + k + 1, y + 5)],
                     c.filled(),
                 ))
                 .map_err(e)?;
             }
             if text {
                 area.draw(&Text::new(
-                    format!("age 0 … {life:.2} s"),
-                    (bx, by + 13),
+                    format!("age 0 … {life:.1} s"),
+                    (bx + bw + 6, y - 7),
                     style,
                 ))
                 .map_err(e)?;
@@ -532,7 +542,7 @@ fn draw<DB: DrawingBackend>(
     if text {
         let style = (FONT_NAME, 16).into_font().color(&BLACK);
         let caption = format!("{}   t = {:.2} s", scene.spec.name, frame.t);
-        area.draw(&Text::new(caption, (8, 8), style)).map_err(e)?;
+        area.draw(&Text::new(caption, (8, 6), style)).map_err(e)?;
     }
     Ok(())
 }

@@ -16,6 +16,8 @@ fn every_shipped_scene_loads() {
         "magnets",
         "leaves",
         "paddle",
+        "flock",
+        "fountain",
     ] {
         let s = Scene::load(scene_path(name)).unwrap_or_else(|e| panic!("{name}: {e}"));
         assert_eq!(s.spec.name, name);
@@ -306,7 +308,15 @@ fn every_shipped_scene_runs_and_its_response_projects_particles_out() {
     // surface ("position projected back"), so after each step's hooks no
     // particle may be inside a collider beyond round-off, in any scene.
     let mut with_contacts = Vec::new();
-    for name in ["bouncing_ball", "room", "magnets", "leaves", "paddle"] {
+    for name in [
+        "bouncing_ball",
+        "room",
+        "magnets",
+        "leaves",
+        "paddle",
+        "flock",
+        "fountain",
+    ] {
         let mut s = Scene::load(scene_path(name)).unwrap();
         s.spec.t_end = s.spec.t_end.min(0.5);
         let out = run_scene(&s, None).unwrap_or_else(|e| panic!("{name}: {e}"));
@@ -330,4 +340,103 @@ fn every_shipped_scene_runs_and_its_response_projects_particles_out() {
         with_contacts.len() >= 2,
         "contacts only in {with_contacts:?}"
     );
+}
+
+#[test]
+fn the_flock_cruises_and_mills() {
+    // D'Orsogna et al.'s self-propelled swarm: every particle tends to the
+    // cruising speed √(α/β), and from random headings the swarm starts to
+    // circulate about its centre (the mill order parameter
+    // Σ (r × v)_z / Σ |r||v| grows from ≈ 0 towards 1).
+    let mut sim = Scene::load(scene_path("flock"))
+        .unwrap()
+        .into_simulation()
+        .unwrap();
+    let order = |x: &[f64], v: &[f64]| {
+        let n = x.len() / 3;
+        let c = [0, 1].map(|d| (0..n).map(|i| x[3 * i + d]).sum::<f64>() / n as f64);
+        let (mut l, mut norm, mut speed) = (0.0, 0.0, 0.0);
+        for i in 0..n {
+            let r = [x[3 * i] - c[0], x[3 * i + 1] - c[1]];
+            let s = (v[3 * i].powi(2) + v[3 * i + 1].powi(2)).sqrt();
+            l += r[0] * v[3 * i + 1] - r[1] * v[3 * i];
+            norm += (r[0] * r[0] + r[1] * r[1]).sqrt() * s;
+            speed += s;
+        }
+        (l / norm, speed / n as f64)
+    };
+    let (m0, _) = order(sim.x(), sim.v());
+    sim.run(20.0, 500, |_, _, _| {}).unwrap();
+    let (m, speed) = order(sim.x(), sim.v());
+    let cruise = (1.6f64 / 0.5).sqrt();
+    assert!((speed - cruise).abs() < 0.1 * cruise, "mean speed {speed}");
+    assert!(
+        m.abs() > 0.2 && m.abs() > 3.0 * m0.abs(),
+        "mill order {m0} -> {m}"
+    );
+    // Planar: no force leaves the plane z = 0.
+    assert!(sim.x().chunks(3).all(|p| p[2] == 0.0));
+}
+
+#[test]
+fn the_fountain_keeps_rate_times_lifetime_particles_alive_and_paints_their_age() {
+    let scene = Scene::load(scene_path("fountain")).unwrap();
+    let e = scene.emitters[0].spec.clone();
+    let pool = scene.emitters[0].pool;
+    assert_eq!(pool as f64, (e.rate * e.lifetime).ceil() + 1.0);
+    let mut sim = scene.into_simulation().unwrap();
+    let alive = |s: &particles::Simulation<particles::ForceList>| {
+        (0..pool)
+            .filter(|&i| s.system().particles().inv_mass_of(i) > 0.0)
+            .count()
+    };
+    let mut frozen: Vec<(usize, [f64; 3])> = Vec::new();
+    let mut k = 0;
+    while sim.t() < 3.0 {
+        sim.step().unwrap();
+        k += 1;
+        let t = sim.t();
+        let p = sim.system().particles();
+        // Births at j/rate ≤ t; each lives `lifetime`.
+        let born = (t * e.rate).floor() as usize + 1;
+        let dead = if t >= e.lifetime {
+            ((t - e.lifetime) * e.rate).floor() as usize + 1
+        } else {
+            0
+        };
+        let n = alive(&sim);
+        assert!(
+            n.abs_diff(born - dead) <= 1,
+            "t = {t}: {n} alive, expected {}",
+            born - dead
+        );
+        for i in 0..pool {
+            if p.inv_mass_of(i) > 0.0 {
+                let age = t - p.birth().unwrap().get(i);
+                assert!((0.0..e.lifetime + 1e-9).contains(&age), "age {age}");
+            }
+        }
+        // A dead particle stays where it died.
+        for (i, at) in &frozen {
+            if p.inv_mass_of(*i) == 0.0 {
+                assert_eq!(&sim.x()[3 * i..3 * i + 3], at);
+            }
+        }
+        if k % 50 == 0 {
+            frozen = (0..pool)
+                .filter(|&i| p.inv_mass_of(i) == 0.0)
+                .map(|i| (i, [sim.x()[3 * i], sim.x()[3 * i + 1], sim.x()[3 * i + 2]]))
+                .collect();
+        }
+    }
+    // At steady state about rate·lifetime are alive.
+    assert!(alive(&sim).abs_diff((e.rate * e.lifetime) as usize) <= 1);
+    // The budget closes: births bring their energy in, deaths take it out.
+    let mut sim = Scene::load(scene_path("fountain"))
+        .unwrap()
+        .into_simulation()
+        .unwrap();
+    let r = sim.run(2.0, 50, |_, _, _| {}).unwrap();
+    assert!(r.energy.ledger.emitted > 1.0, "{:?}", r.energy);
+    assert!(r.energy.relative_residual < 0.01, "{:?}", r.energy);
 }

@@ -52,7 +52,7 @@ use crate::v3::{V3, add, add_pair, add_to, dot, get, scale, sub};
 /// m.accumulate(&p, 0.0, p.x0(), p.v0(), &mut f);
 /// assert!((f[0] + 0.25).abs() < 1e-15); // repelled towards −x with |f| = 1/r²
 /// ```
-#[derive(Debug, Clone)]
+#[derive(Clone)]
 pub struct Magnets {
     /// The constant μ.
     pub mu: f64,
@@ -63,6 +63,18 @@ pub struct Magnets {
     members: Vec<u32>,
     charges: Vec<f64>,
     tree: RefCell<Tree>,
+}
+
+impl std::fmt::Debug for Magnets {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        // The tree is a buffer, not part of the force.
+        f.debug_struct("Magnets")
+            .field("mu", &self.mu)
+            .field("softening", &self.softening)
+            .field("theta", &self.theta)
+            .field("charged", &self.members.len())
+            .finish()
+    }
 }
 
 /// The JSON spec of `forces.magnets`.
@@ -132,24 +144,25 @@ impl Magnets {
         let mut f = [0.0; 3];
         tree.walk(xt, self.theta, |item| match item {
             Visit::Cell(node) => {
+                // One square root and one division per interaction.
                 let r = sub(xt, node.center);
-                let s2 = dot(r, r) + e2;
-                let s = s2.sqrt();
-                let s3 = s2 * s;
+                let inv = 1.0 / (dot(r, r) + e2).sqrt();
+                let inv2 = inv * inv;
+                let inv3 = inv2 * inv;
                 let dr = dot(node.dipole, r);
                 f = add(
                     f,
                     add(
-                        scale((node.charge + 3.0 * dr / s2) / s3, r),
-                        scale(-1.0 / s3, node.dipole),
+                        scale((node.charge + 3.0 * dr * inv2) * inv3, r),
+                        scale(-inv3, node.dipole),
                     ),
                 );
             }
             Visit::Member(b) => {
                 if b != a {
                     let d = sub(xt, get(x, self.members[b] as usize));
-                    let s = dot(d, d) + e2;
-                    f = add(f, scale(self.charges[b] / (s * s.sqrt()), d));
+                    let inv = 1.0 / (dot(d, d) + e2).sqrt();
+                    f = add(f, scale(self.charges[b] * inv * inv * inv, d));
                 }
             }
         });
@@ -302,7 +315,7 @@ enum Visit<'a> {
 }
 
 /// Charges per leaf, and the deepest level (coincident charges end there).
-const LEAF: usize = 8;
+const LEAF: usize = 16;
 const MAX_DEPTH: usize = 48;
 
 impl Tree {
@@ -312,6 +325,9 @@ impl Tree {
         self.order.extend(0..m as u32);
         self.scratch.resize(m, 0);
         self.nodes.clear();
+        // A cell per charge is more than any tree of leaves of 16 needs
+        // short of pathological clustering, so later builds do not grow it.
+        self.nodes.reserve(m + 64);
         let (mut lo, mut hi) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
         for &i in members {
             let p = get(x, i as usize);

@@ -11,7 +11,7 @@ use super::{Energy, Force};
 use crate::collide::HashGrid;
 use crate::error::ParticleError;
 use crate::store::Particles;
-use crate::v3::{add, add_pair, dot, get, norm, scale, sub};
+use crate::v3::{add, add_pair, dot, get, scale, sub};
 
 /// The Morse-type swarm potential of D'Orsogna et al. (Phys. Rev. Lett. 96,
 /// 104302, 2006): U(r) = C_r e^{−r/ℓ_r} − C_a e^{−r/ℓ_a} between every pair
@@ -28,7 +28,7 @@ use crate::v3::{add, add_pair, dot, get, norm, scale, sub};
 /// ([`Pairwise::truncation`]), and the force jumps by that much at r_c
 /// (the potential is not shifted, so energy is conserved only up to pairs
 /// crossing the cutoff).
-#[derive(Debug, Clone, Serialize, Deserialize)]
+#[derive(Clone, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Pairwise {
     /// Repulsion strength C_r (J).
@@ -43,6 +43,19 @@ pub struct Pairwise {
     pub cutoff: f64,
     #[serde(skip)]
     grid: RefCell<HashGrid>,
+}
+
+impl std::fmt::Debug for Pairwise {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        // The grid is a buffer, not part of the force.
+        f.debug_struct("Pairwise")
+            .field("repulsion", &self.repulsion)
+            .field("repulsion_length", &self.repulsion_length)
+            .field("attraction", &self.attraction)
+            .field("attraction_length", &self.attraction_length)
+            .field("cutoff", &self.cutoff)
+            .finish()
+    }
 }
 
 impl PartialEq for Pairwise {
@@ -82,6 +95,13 @@ impl Pairwise {
         }
     }
 
+    /// −U′(r).
+    #[inline]
+    fn f(&self, r: f64) -> f64 {
+        self.repulsion / self.repulsion_length * (-r / self.repulsion_length).exp()
+            - self.attraction / self.attraction_length * (-r / self.attraction_length).exp()
+    }
+
     /// −U′(r) and its derivative −U″(r).
     fn f_and_df(&self, r: f64) -> (f64, f64) {
         let er = (-r / self.repulsion_length).exp();
@@ -108,20 +128,23 @@ impl Pairwise {
     ) {
         let mut grid = self.grid.borrow_mut();
         grid.build(x, self.cutoff);
+        let c2 = self.cutoff * self.cutoff;
+        // With one inverse mass for everyone (a flock), no per-pair lookup.
+        let all_dynamic = p.inv_mass().runs() == 1 && p.inv_mass_of(0) > 0.0;
         for k in 0..grid.sorted().len() {
             let i = grid.sorted()[k] as usize;
-            if p.inv_mass_of(i) == 0.0 {
+            if !all_dynamic && p.inv_mass_of(i) == 0.0 {
                 continue;
             }
             let xi = get(x, i);
             grid.for_each_neighbour(xi, |j| {
-                if j <= i || p.inv_mass_of(j) == 0.0 {
+                if j <= i {
                     return;
                 }
                 let d = sub(xi, get(x, j));
-                let r = norm(d);
-                if r > 0.0 && r < self.cutoff {
-                    each(i, j, d, r);
+                let r2 = dot(d, d);
+                if r2 > 0.0 && r2 < c2 && (all_dynamic || p.inv_mass_of(j) != 0.0) {
+                    each(i, j, d, r2.sqrt());
                 }
             });
         }
@@ -131,7 +154,7 @@ impl Pairwise {
 impl Force for Pairwise {
     fn accumulate(&self, p: &Particles, _t: f64, x: &[f64], _v: &[f64], f: &mut [f64]) {
         self.for_pairs(p, x, |i, j, d, r| {
-            let fi = scale(self.f_and_df(r).0 / r, d);
+            let fi = scale(self.f(r) / r, d);
             add_pair(f, i, j, fi);
         });
     }

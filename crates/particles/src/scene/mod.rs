@@ -6,8 +6,8 @@
 //! Particle indices (used by springs) count the `particles` list first, then
 //! each `lattices` block in order (x fastest, then y, then z), then each
 //! `cloths` grid (u fastest), then each emitter's pool. Unknown fields are
-//! rejected. Forces are named by their [registry](crate::force::registry)
-//! key and summed in registry order, cloth springs last.
+//! rejected. Forces are named by their key in [`crate::force::registry`]
+//! and summed in registry order, cloth springs last.
 //!
 //! ```
 //! use particles::{Scene, run_scene};
