@@ -5,10 +5,11 @@
 //! An emitter owns a pool of ⌈rate·lifetime⌉ + 1 particles, allocated when
 //! the scene is built, so a run allocates nothing. Unborn and dead pool
 //! particles are inert: inverse mass 0 and no path, so no force moves them,
-//! no collider or force sees them and nothing draws them. Birth j happens at
-//! t_j = start + j/rate in slot j mod pool, with a velocity drawn in a cone
-//! about `direction`; the particle dies at t_j + lifetime, before its slot
-//! is reused. Only emitter scenes carry the birth-time attribute.
+//! no collider, ball contact or force sees them and nothing draws them.
+//! Birth j happens at t_j = start + j/rate in slot j mod pool, with a
+//! velocity drawn in a cone about `direction`; the particle dies at
+//! t_j + lifetime, before its slot is reused. Only emitter scenes carry the
+//! birth-time attribute.
 
 use serde::{Deserialize, Serialize};
 

@@ -101,7 +101,7 @@ impl Particles {
     }
 
     /// Add an inert particle at `x`: inverse mass 0 and no path, so it
-    /// stays where it is and no force, collider or contact moves it
+    /// stays where it is and no force, collider or contact sees it
     /// (emitters keep unborn and dead particles so); returns its index.
     pub fn push_inert(&mut self, x: V3) -> usize {
         self.push(0.0, x, [0.0; 3])
@@ -270,6 +270,11 @@ impl Particles {
     /// Birth times, if the scene has an emitter.
     pub fn birth(&self) -> Option<&Column<f64>> {
         self.birth.as_ref()
+    }
+
+    /// `true` if particle i is kinematic (on a path; not merely inert).
+    pub fn is_kinematic(&self, i: usize) -> bool {
+        self.kinematic.binary_search_by_key(&i, |(k, _)| *k).is_ok()
     }
 
     /// Kinematic particles with their paths.

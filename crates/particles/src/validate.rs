@@ -1,5 +1,7 @@
-//! Range checks shared by the scene loader and the force registry: every
-//! rejected value is reported with its JSON path and the allowed range.
+//! Range checks shared by the scene loader and the force registry (and
+//! meant for any crate that reads scene-like JSON on top of this one):
+//! every rejected value is a [`ParticleError::OutOfRange`] with its JSON
+//! path and the allowed range.
 
 use crate::error::ParticleError;
 use crate::force::Field;
@@ -13,10 +15,11 @@ use crate::v3::{V3, norm, scale};
 /// finite.
 pub const MAX_ABS: f64 = 1e100;
 
-/// The same as a message.
-pub(crate) const FINITE: &str = "finite, |value| <= 1e100";
+/// [`MAX_ABS`] as an allowed-range message.
+pub const FINITE: &str = "finite, |value| <= 1e100";
 
-pub(crate) fn bad(
+/// The error for `field` = `value`, which must be `allowed`.
+pub fn bad(
     field: impl Into<String>,
     value: impl std::fmt::Display,
     allowed: &'static str,
@@ -28,8 +31,9 @@ pub(crate) fn bad(
     }
 }
 
-/// `Ok` if `ok` holds and `value` is finite and at most [`MAX_ABS`] in size.
-pub(crate) fn check(
+/// `Ok` if `ok` holds and `value` is finite and at most [`MAX_ABS`] in
+/// size; otherwise [`bad`] with the field's path (built only on failure).
+pub fn check(
     ok: bool,
     field: impl FnOnce() -> String,
     value: f64,
@@ -42,16 +46,17 @@ pub(crate) fn check(
     }
 }
 
-/// Every coordinate finite and at most [`MAX_ABS`] in size.
-pub(crate) fn check_v3(v: V3, field: impl Fn() -> String) -> Result<(), ParticleError> {
+/// Every coordinate finite and at most [`MAX_ABS`] in size (errors name
+/// `field[d]`).
+pub fn check_v3(v: V3, field: impl Fn() -> String) -> Result<(), ParticleError> {
     for (d, c) in v.iter().enumerate() {
         check(true, || format!("{}[{d}]", field()), *c, FINITE)?;
     }
     Ok(())
 }
 
-/// `v` normalised, or an error if it is zero.
-pub(crate) fn unit(v: V3, field: impl FnOnce() -> String) -> Result<V3, ParticleError> {
+/// `v` normalised, or an error ("a non-zero vector") if it is zero.
+pub fn unit(v: V3, field: impl FnOnce() -> String) -> Result<V3, ParticleError> {
     let l = norm(v);
     if l > 0.0 && l.is_finite() {
         Ok(scale(1.0 / l, v))
@@ -60,8 +65,8 @@ pub(crate) fn unit(v: V3, field: impl FnOnce() -> String) -> Result<V3, Particle
     }
 }
 
-/// Validate (and normalise) a path.
-pub(crate) fn check_path(p: &mut Path, at: &str) -> Result<(), ParticleError> {
+/// Validate (and normalise) a path given at JSON path `at`.
+pub fn check_path(p: &mut Path, at: &str) -> Result<(), ParticleError> {
     match p {
         Path::Keyframes { times, points } => {
             if times.is_empty() || times.len() != points.len() {
@@ -97,8 +102,8 @@ pub(crate) fn check_path(p: &mut Path, at: &str) -> Result<(), ParticleError> {
     Ok(())
 }
 
-/// Validate (and normalise) a list of vector fields.
-pub(crate) fn check_fields(fields: &mut [Field], at: &str) -> Result<(), ParticleError> {
+/// Validate (and normalise) a list of vector fields given at `at`.
+pub fn check_fields(fields: &mut [Field], at: &str) -> Result<(), ParticleError> {
     for (k, f) in fields.iter_mut().enumerate() {
         match f {
             Field::Gust { period, .. } => check(

@@ -55,8 +55,8 @@ fn sections() -> Vec<Section> {
     out
 }
 
-/// A scene using every kind of object once (without emitters, which
-/// exclude ball contacts).
+/// A scene using every kind of object once (emitters in a second one, so
+/// that each section's first object is easy to find).
 fn sink() -> Value {
     json!({
         "name": "sink", "description": "every object", "integrator": "rk4", "dt": 0.001, "t_end": 0.01,

@@ -440,3 +440,36 @@ fn the_fountain_keeps_rate_times_lifetime_particles_alive_and_paints_their_age()
     assert!(r.energy.ledger.emitted > 1.0, "{:?}", r.energy);
     assert!(r.energy.relative_residual < 0.01, "{:?}", r.energy);
 }
+
+#[test]
+fn emitted_balls_collide_with_each_other_but_not_with_unborn_ones() {
+    // Balls poured into a box with ball contacts: the pool's unborn and
+    // dead particles sit inert at the nozzle and in place, and no ball
+    // bounces off them.
+    let text = serde_json::json!({
+        "name": "pour", "integrator": "symplectic_euler", "dt": 0.002, "t_end": 1.5,
+        "emitters": [ { "position": [0.0, 0.8, 0.0], "direction": [0.0, -1.0, 0.0], "spread": 0.3,
+                        "speed": 1.0, "rate": 60.0, "lifetime": 1.0, "mass": 0.01, "radius": 0.03 } ],
+        "forces": { "gravity": [0.0, -9.81, 0.0] },
+        "colliders": [ { "shape": { "box": { "min": [-0.3, 0.0, -0.3], "max": [0.3, 1.0, 0.3] } },
+                         "side": "inside", "restitution": 0.3 } ],
+        "ball_contacts": { "restitution": 0.5 }
+    })
+    .to_string();
+    let scene = Scene::from_json(&text).unwrap();
+    let pool = scene.emitters[0].pool;
+    let mut sim = scene.into_simulation().unwrap();
+    let mut impulses = 0;
+    for _ in 0..750 {
+        sim.step().unwrap();
+        impulses += sim.system().ball_contacts().unwrap().stats().impulses;
+        let p = sim.system().particles();
+        for i in 0..pool {
+            // Unborn ones wait exactly at the nozzle.
+            if p.inv_mass_of(i) == 0.0 && p.birth().unwrap().get(i) == f64::NEG_INFINITY {
+                assert_eq!(&sim.x()[3 * i..3 * i + 3], &[0.0, 0.8, 0.0]);
+            }
+        }
+    }
+    assert!(impulses > 10, "{impulses} impulses");
+}

@@ -220,6 +220,11 @@ impl BallContacts {
                 if d2 >= rs * rs || wi + wj == 0.0 {
                     return;
                 }
+                // Inert particles (unborn or dead, neither dynamic nor on a
+                // path) take no part.
+                if (wi == 0.0 && !p.is_kinematic(i)) || (wj == 0.0 && !p.is_kinematic(j)) {
+                    return;
+                }
                 st.overlaps += 1;
                 let dist = d2.sqrt();
                 // Coincident centres: any direction separates them.

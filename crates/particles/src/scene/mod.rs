@@ -193,13 +193,6 @@ impl Scene {
             total = total.saturating_add(e.pool() as u128);
         }
         check_count(total, "particles".into())?;
-        if !spec.emitters.is_empty() && spec.ball_contacts.is_some() {
-            return Err(bad(
-                "ball_contacts",
-                "set",
-                "absent in a scene with emitters (their unborn particles would be obstacles)",
-            ));
-        }
 
         let mut p = Particles::new();
         p.try_reserve(total as usize, "particles")?;
