@@ -402,7 +402,7 @@ fn summary(_: &mut Criterion) {
     let budget = Duration::from_millis(1500);
     eprintln!("\n== particles: ratios measured in this run ==");
     eprintln!(
-        "room (gravity, drag, box): particle-steps/s; floor = in-place pass over x and v (96 B/particle)"
+        "room (gravity, drag, box), first 20 steps from the lattice: particle-steps/s; in-place floor = one pass reading and writing x and v (96 B/particle); copy floor = copying x and v to another buffer"
     );
     // Each contender takes the same STEPS steps from the same initial
     // state (so the same particles meet the walls), again and again within
@@ -445,14 +445,22 @@ fn summary(_: &mut Criterion) {
             || floor(black_box(&mut x), black_box(&mut v), spec.dt),
             budget,
         );
+        // The earlier floor: copy bandwidth (x and v to another
+        // buffer), a looser bound than the in-place pass.
+        let src: Vec<f64> = x.iter().chain(&v).copied().collect();
+        let mut dst = vec![0.0; src.len()];
+        let copy_t = best(|| dst.copy_from_slice(black_box(&src)), budget);
         eprintln!(
-            "  N = {n:>9}: library {:.3e}/s, hand loop {:.3e}/s, floor {:.3e}/s ({:.2} GB/s) => library = {:.2} of the floor, {:.2} x the hand loop's time",
+            "  N = {n:>9}: library {:.3e}/s, hand loop {:.3e}/s, in-place floor {:.3e}/s ({:.2} GB/s), copy floor {:.3e}/s => library = {:.2} of the in-place floor ({:.2} of the copy floor), {:.2} x the hand loop's time (hand loop = {:.2} of the in-place floor)",
             n / lib,
             n / hand_best,
             n / floor_t,
             96.0 * n / floor_t / 1e9,
+            n / copy_t,
             floor_t / lib,
-            lib / hand_best
+            copy_t / lib,
+            lib / hand_best,
+            floor_t / hand_best
         );
     }
     eprintln!("broadphase (grid build + candidate count), constant density:");
