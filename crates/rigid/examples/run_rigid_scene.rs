@@ -1,10 +1,10 @@
 //! Run a rigid-body scene and write its invariants (JSON), last frame (PNG)
-//! and GIF: `cargo run --release -p rigid --example run_scene -- SCENE.json OUT_DIR`.
+//! and GIF: `cargo run --release -p rigid --example run_rigid_scene -- SCENE.json OUT_DIR`.
 
 fn main() {
     let args: Vec<String> = std::env::args().collect();
     if args.len() != 3 {
-        eprintln!("usage: run_scene SCENE.json OUT_DIR");
+        eprintln!("usage: run_rigid_scene SCENE.json OUT_DIR");
         std::process::exit(2);
     }
     let result = rigid::scene::Scene::load(&args[1])
