@@ -210,9 +210,11 @@ impl Tableau {
             .collect()
     }
 
-    /// R(z) = 1 + z bᵀ(I − zA)⁻¹𝟙, by Gaussian elimination with partial
-    /// pivoting on the s×s complex system; `None` where I − zA is singular
-    /// (a pole of R). For a stiffly accurate tableau (b = last row of A)
+    /// R(z) = 1 + z bᵀ(I − zA)⁻¹𝟙. An explicit tableau evaluates it by
+    /// forward substitution (exact to rounding at any |z|: the stability
+    /// polynomial as the method itself computes it); otherwise by Gaussian
+    /// elimination with partial pivoting on the s×s complex system, `None`
+    /// where I − zA is singular (a pole of R). For a stiffly accurate tableau (b = last row of A)
     /// the same value is read off as the last stage of (I − zA)Y = 𝟙,
     /// which stays accurate at large |z|.
     pub fn stability(&self, z: Complex64) -> Option<Complex64> {
@@ -223,6 +225,9 @@ impl Tableau {
 /// R(z) = 1 + z bᵀ(I − zA)⁻¹𝟙 for a row-major A and weights b.
 pub(crate) fn stability_with(a: &[f64], b: &[f64], z: Complex64) -> Option<Complex64> {
     let s = b.len();
+    if (0..s).all(|i| (i..s).all(|j| a[i * s + j] == 0.0)) {
+        return explicit_stability(a, b, z);
+    }
     let mut m: Vec<Complex64> = (0..s * s)
         .map(|k| {
             let (i, j) = (k / s, k % s);
@@ -273,6 +278,26 @@ pub(crate) fn stability_with(a: &[f64], b: &[f64], z: Complex64) -> Option<Compl
         let btk: Complex64 = b.iter().zip(&rhs).map(|(bi, ki)| ki * *bi).sum();
         Complex64::new(1.0, 0.0) + z * btk
     };
+    r.is_finite().then_some(r)
+}
+
+/// R(z) of an explicit tableau (A strictly lower triangular) by forward
+/// substitution: Y₁ = 1, Yᵢ = 1 + z Σ_{j<i} aᵢⱼYⱼ, R = 1 + z Σ bᵢYᵢ — the
+/// operations one step of the method performs on y' = λy from y₀ = 1, so
+/// the value is what stepping gives. The pivoted elimination of the
+/// general path reorders that sum at large |z| and loses it: at z = −10⁸
+/// it gave |R| = 1.0·10³¹ for DOPRI5, whose stability polynomial
+/// Σ_{k≤5} zᵏ/k! + z⁶/600 is 1.67·10⁴⁵ there (Hairer–Nørsett–Wanner I,
+/// §II.4), and missed DOP853 by 56 orders of magnitude.
+fn explicit_stability(a: &[f64], b: &[f64], z: Complex64) -> Option<Complex64> {
+    let s = b.len();
+    let one = Complex64::new(1.0, 0.0);
+    let mut y = vec![one; s];
+    for i in 1..s {
+        let acc: Complex64 = (0..i).map(|j| y[j] * a[i * s + j]).sum();
+        y[i] = one + z * acc;
+    }
+    let r = one + z * b.iter().zip(&y).map(|(bi, yi)| yi * *bi).sum::<Complex64>();
     r.is_finite().then_some(r)
 }
 
@@ -413,5 +438,70 @@ pub mod known {
             .expect("Butcher's order-6 tableau is valid")
         })
         .clone()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// γₖ = bᵀA^(k−1)𝟙, the coefficients of an explicit method's stability
+    /// polynomial R(z) = 1 + Σₖ γₖzᵏ, by repeated products with A: a second
+    /// route to R that shares no code with the forward substitution.
+    fn polynomial(t: &Tableau, z: Complex64) -> Complex64 {
+        let s = t.stages();
+        let mut v = vec![1.0; s];
+        let mut r = Complex64::new(1.0, 0.0);
+        let mut zk = Complex64::new(1.0, 0.0);
+        for _ in 0..s {
+            zk *= z;
+            let g: f64 = t.b().iter().zip(&v).map(|(b, x)| b * x).sum();
+            r += zk * g;
+            v = (0..s)
+                .map(|i| (0..s).map(|j| t.a(i, j) * v[j]).sum())
+                .collect();
+        }
+        r
+    }
+
+    #[test]
+    fn explicit_r_at_large_z_is_the_stability_polynomial() {
+        // DOPRI5: R(z) = Σ_{k≤5} zᵏ/k! + z⁶/600 (Hairer–Nørsett–Wanner I,
+        // §II.4); at z = −10⁸ that is 1.6666665833e45.
+        let z = Complex64::new(-1e8, 0.0);
+        let x = z.re;
+        let exact = 1.0
+            + x
+            + x * x / 2.0
+            + x.powi(3) / 6.0
+            + x.powi(4) / 24.0
+            + x.powi(5) / 120.0
+            + x.powi(6) / 600.0;
+        let r = crate::adaptive::dopri5().stability(z).unwrap();
+        assert!((r.re / exact - 1.0).abs() < 1e-12, "{r} vs {exact}");
+        for t in [
+            known::forward_euler(),
+            known::ssp_rk2(),
+            known::ssp_rk3(),
+            known::rk4(),
+            known::butcher6(),
+            crate::adaptive::bs3(),
+            crate::adaptive::dopri5(),
+            crate::adaptive::dop853(),
+        ] {
+            for z in [
+                Complex64::new(-1e8, 0.0),
+                Complex64::new(-1e4, 3e3),
+                Complex64::new(-2.5, 1.0),
+                Complex64::new(0.0, 2.0),
+            ] {
+                let (a, b) = (t.stability(z).unwrap(), polynomial(&t, z));
+                assert!(
+                    (a - b).norm() <= 1e-9 * b.norm(),
+                    "{}: R({z}) = {a}, polynomial {b}",
+                    t.id()
+                );
+            }
+        }
     }
 }
