@@ -8,7 +8,19 @@
 //!
 //! Data outside an axis range (or non-positive on a log axis) is never drawn
 //! off-chart: lines are broken there and the points are listed as failures,
-//! drawn as crosses clipped to the chart's top edge.
+//! drawn as crosses clipped to the chart's top edge. Lines are also broken
+//! where a series records a gap ([`Series::gap`]), so a sweep that failed in
+//! the middle is never joined across the failure.
+//!
+//! Filled regions ([`Fill`]) are contour paths: closed loops traced by
+//! marching squares ([`crate::contour`]) and painted by nesting depth, so a
+//! stability region costs a few hundred path points, not a rectangle per
+//! grid cell.
+//!
+//! Readability rules the figures follow (and `tests/figures.rs` checks on
+//! every written figure): no two labelled series of one chart share colour
+//! and line style, and series whose plotted points coincide are named in a
+//! note instead of hiding each other silently.
 
 use std::path::{Path, PathBuf};
 use std::sync::Once;
@@ -16,7 +28,7 @@ use std::sync::Once;
 use plotters::coord::Shift;
 use plotters::coord::ranged1d::{AsRangedCoord, ValueFormatter};
 use plotters::prelude::*;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use crate::StudyError;
 
@@ -43,12 +55,18 @@ pub fn register_font() -> Result<(), StudyError> {
 }
 
 /// An RGB colour.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
 pub struct Rgb(pub u8, pub u8, pub u8);
 
 impl Rgb {
     fn c(self) -> RGBColor {
         RGBColor(self.0, self.1, self.2)
+    }
+    /// This colour mixed with white: `alpha` of the colour, 1 − `alpha`
+    /// white (an opaque tint, so overlapping layers never double up).
+    pub fn tint(self, alpha: f64) -> Rgb {
+        let m = |c: u8| (alpha * c as f64 + (1.0 - alpha) * 255.0).round() as u8;
+        Rgb(m(self.0), m(self.1), m(self.2))
     }
 }
 
@@ -70,9 +88,12 @@ pub const PALETTE: [Rgb; 10] = [
 /// Black, for exact solutions and reference lines.
 pub const BLACK_RGB: Rgb = Rgb(0, 0, 0);
 
+/// White.
+pub const WHITE_RGB: Rgb = Rgb(255, 255, 255);
+
 /// Point markers, cycled by series index together with the colour so that
 /// series differ in both (and stay apart in greyscale print).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
 pub enum Marker {
     /// No marker (line only).
     None,
@@ -99,13 +120,43 @@ const MARKERS: [Marker; 6] = [
     Marker::Box,
 ];
 
+/// Line style of a series.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]
+pub enum Dash {
+    /// Continuous line (fixed-step runs, measured data).
+    #[default]
+    Solid,
+    /// Long dashes (adaptive runs; theory curves in black).
+    Dashed,
+    /// Dots (a second cycle of colours; theory slopes).
+    Dotted,
+    /// Dash-dot (a second cycle of colours for adaptive runs).
+    DashDot,
+}
+
 /// Colour and marker of the i-th series.
 pub fn style_for(i: usize) -> (Rgb, Marker) {
     (PALETTE[i % PALETTE.len()], MARKERS[i % MARKERS.len()])
 }
 
+/// Colour, marker and line style of the i-th method of a chart: fixed-step
+/// runs solid, adaptive runs dashed; past ten methods the colours repeat
+/// with dotted (fixed) or dash-dot (adaptive) lines, so colour and line
+/// style together stay unique for up to twenty methods of each kind.
+pub fn method_style(i: usize, adaptive: bool) -> (Rgb, Marker, Dash) {
+    let (c, m) = style_for(i);
+    let second = (i / PALETTE.len()) % 2 == 1;
+    let dash = match (adaptive, second) {
+        (false, false) => Dash::Solid,
+        (false, true) => Dash::Dotted,
+        (true, false) => Dash::Dashed,
+        (true, true) => Dash::DashDot,
+    };
+    (c, m, dash)
+}
+
 /// One axis.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct Axis {
     /// Label with symbol or unit.
     pub label: String,
@@ -116,7 +167,6 @@ pub struct Axis {
     /// Logarithmic scale.
     pub log: bool,
 }
-
 impl Axis {
     /// Linear axis.
     pub fn lin(label: impl Into<String>, min: f64, max: f64) -> Self {
@@ -180,7 +230,7 @@ impl Axis {
 }
 
 /// A data series.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct Series {
     /// Legend entry (empty: not in the legend).
     pub label: String,
@@ -190,10 +240,14 @@ pub struct Series {
     pub marker: Marker,
     /// Join the points by a line.
     pub line: bool,
-    /// Dashed line (theory, reference).
-    pub dashed: bool,
+    /// Line style.
+    pub dash: Dash,
     /// The data.
     pub points: Vec<(f64, f64)>,
+    /// Indices i into `points` where the line is broken between point
+    /// i − 1 and point i (a failed run in between).
+    #[serde(default)]
+    pub breaks: Vec<usize>,
     /// x positions where the computation failed (blew up, diverged, exceeded
     /// its budget); drawn as crosses on the chart's top edge.
     pub failed: Vec<f64>,
@@ -210,10 +264,22 @@ impl Series {
             color,
             marker,
             line: true,
-            dashed: false,
+            dash: Dash::Solid,
             points,
+            breaks: Vec::new(),
             failed: Vec::new(),
             marker_every: 1,
+        }
+    }
+    /// Line with markers styled as the `i`-th method of a chart
+    /// ([`method_style`]).
+    pub fn method(i: usize, adaptive: bool, label: impl Into<String>) -> Self {
+        let (color, marker, dash) = method_style(i, adaptive);
+        Series {
+            dash,
+            color,
+            marker,
+            ..Series::indexed(i, label, Vec::new())
         }
     }
     /// A plain line (no markers).
@@ -223,15 +289,21 @@ impl Series {
             color,
             marker: Marker::None,
             line: true,
-            dashed: false,
+            dash: Dash::Solid,
             points,
+            breaks: Vec::new(),
             failed: Vec::new(),
             marker_every: 1,
         }
     }
     /// Make the line dashed.
     pub fn dashed(mut self) -> Self {
-        self.dashed = true;
+        self.dash = Dash::Dashed;
+        self
+    }
+    /// Make the line dotted.
+    pub fn dotted(mut self) -> Self {
+        self.dash = Dash::Dotted;
         self
     }
     /// Markers only.
@@ -239,48 +311,49 @@ impl Series {
         self.line = false;
         self
     }
+    /// Break the line before the next point pushed (a failure in between).
+    pub fn gap(&mut self) {
+        let n = self.points.len();
+        if n > 0 && self.breaks.last() != Some(&n) {
+            self.breaks.push(n);
+        }
+    }
+    /// Record a failure at `x`: a cross on the top edge and a break in the line.
+    pub fn fail(&mut self, x: f64) {
+        self.failed.push(x);
+        self.gap();
+    }
 }
 
-/// A filled axis-aligned rectangle in data coordinates (regions are drawn as
-/// row strips of these).
-#[derive(Debug, Clone, Copy, Serialize)]
-pub struct Rect {
-    /// Corner.
-    pub x0: f64,
-    /// Corner.
-    pub y0: f64,
-    /// Opposite corner.
-    pub x1: f64,
-    /// Opposite corner.
-    pub y1: f64,
-}
-
-/// A set of filled rectangles with one colour.
-#[derive(Debug, Clone, Serialize)]
+/// A filled region: closed loops in data coordinates, each with its nesting
+/// depth; even depths are painted in `color`, odd depths (holes) in `hole`,
+/// from the outermost in, so islands inside holes come out right.
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct Fill {
     /// Legend entry (empty: none).
     pub label: String,
-    /// Colour.
+    /// Opaque fill colour (a [`Rgb::tint`]).
     pub color: Rgb,
-    /// Opacity 0..1.
-    pub alpha: f64,
-    /// Rectangles.
+    /// Colour of the holes (what lies under the region).
+    pub hole: Rgb,
+    /// (depth, closed loop); not written to the figure's JSON (the level
+    /// function's samples are not data).
     #[serde(skip)]
-    pub rects: Vec<Rect>,
+    pub loops: Vec<(usize, Vec<(f64, f64)>)>,
 }
 
-/// Line segments (contour outlines) with one colour.
-#[derive(Debug, Clone, Serialize)]
-pub struct Segments {
+/// Contour lines (outlines of filled regions) with one colour.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct Outline {
     /// Colour.
     pub color: Rgb,
-    /// The segments.
+    /// Polylines (not written to the figure's JSON).
     #[serde(skip)]
-    pub segs: Vec<[(f64, f64); 2]>,
+    pub paths: Vec<Vec<(f64, f64)>>,
 }
 
-/// Where the legend sits inside the chart.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+/// Where the legend sits.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 pub enum Legend {
     /// Upper right corner.
     UpperRight,
@@ -290,14 +363,14 @@ pub enum Legend {
     UpperLeft,
     /// Lower left corner.
     LowerLeft,
-    /// To the right of the chart, outside the data (for many series).
+    /// To the right of the chart, outside the data (the default).
     Outside,
     /// No legend (a neighbouring panel of the page carries it).
     Hidden,
 }
 
 /// One chart.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct Figure {
     /// Title above the chart.
     pub title: String,
@@ -305,13 +378,13 @@ pub struct Figure {
     pub x: Axis,
     /// Vertical axis.
     pub y: Axis,
-    /// Filled areas, drawn first.
+    /// Filled areas, drawn first (under the grid lines).
     pub fills: Vec<Fill>,
     /// Outlines, drawn over the fills.
-    pub outlines: Vec<Segments>,
+    pub outlines: Vec<Outline>,
     /// Data series, drawn last.
     pub series: Vec<Series>,
-    /// Short text lines printed in the chart's lower-left corner.
+    /// Short text lines printed under the chart.
     pub notes: Vec<String>,
     /// Legend position.
     pub legend: Legend,
@@ -321,7 +394,7 @@ pub struct Figure {
 }
 
 impl Figure {
-    /// An empty chart with the given title and axes.
+    /// An empty chart with the given title and axes, legend outside.
     pub fn new(title: impl Into<String>, x: Axis, y: Axis) -> Self {
         Figure {
             title: title.into(),
@@ -331,14 +404,76 @@ impl Figure {
             outlines: Vec::new(),
             series: Vec::new(),
             notes: Vec::new(),
-            legend: Legend::UpperRight,
+            legend: Legend::Outside,
             y_categories: Vec::new(),
         }
     }
+
+    /// Pairs of labelled series that share colour and line style (and so
+    /// could be mistaken for each other); empty for a readable chart.
+    pub fn style_clashes(&self) -> Vec<(String, String)> {
+        let labelled: Vec<&Series> = self.series.iter().filter(|s| !s.label.is_empty()).collect();
+        let mut out = Vec::new();
+        for (i, a) in labelled.iter().enumerate() {
+            for b in &labelled[i + 1..] {
+                let same_line = a.line == b.line && (!a.line || a.dash == b.dash);
+                let same_marker = a.line || a.marker == b.marker;
+                if a.color == b.color && same_line && same_marker {
+                    out.push((a.label.clone(), b.label.clone()));
+                }
+            }
+        }
+        out
+    }
+
+    /// Notes naming labelled series whose points coincide (same x, y within
+    /// 10⁻⁹ relative at every point), which would otherwise hide each other.
+    pub fn coincidence_notes(&self) -> Vec<String> {
+        let labelled: Vec<&Series> = self
+            .series
+            .iter()
+            .filter(|s| !s.label.is_empty() && !s.points.is_empty())
+            .collect();
+        let same = |a: &Series, b: &Series| {
+            a.points.len() == b.points.len()
+                && a.points.iter().zip(&b.points).all(|(p, q)| {
+                    p.0 == q.0 && (p.1 - q.1).abs() <= 1e-9 * p.1.abs().max(q.1.abs())
+                })
+        };
+        let mut seen = vec![false; labelled.len()];
+        let mut notes = Vec::new();
+        for i in 0..labelled.len() {
+            if seen[i] {
+                continue;
+            }
+            let group: Vec<usize> = (i..labelled.len())
+                .filter(|&j| !seen[j] && same(labelled[i], labelled[j]))
+                .collect();
+            if group.len() > 1 {
+                for &j in &group {
+                    seen[j] = true;
+                }
+                let names: Vec<&str> = group
+                    .iter()
+                    .map(|&j| short_label(&labelled[j].label))
+                    .collect();
+                notes.push(format!(
+                    "{} coincide (drawn over each other)",
+                    names.join(" = ")
+                ));
+            }
+        }
+        notes
+    }
+}
+
+/// A label up to its first colon (the method id of "id: fitted order").
+fn short_label(l: &str) -> &str {
+    l.split(':').next().unwrap_or(l).trim()
 }
 
 /// A page of charts in a grid.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct Page {
     /// Charts, row by row.
     pub panels: Vec<Figure>,
@@ -375,27 +510,144 @@ impl Page {
     }
 }
 
-/// Render `page` to `<dir>/<stem>.svg` and `<dir>/<stem>.png` and its data to
-/// `<dir>/<stem>.json`; returns the PNG path.
-pub fn save_page(page: &Page, dir: &Path, stem: &str) -> Result<PathBuf, StudyError> {
+/// The figure's data file: the page with the schema version.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct PageFile {
+    /// [`crate::SCHEMA_VERSION`].
+    pub schema_version: u32,
+    /// The page as drawn.
+    #[serde(flatten)]
+    pub page: Page,
+}
+
+/// `v` rounded to 6 significant digits (0 and non-finite values unchanged).
+pub fn round6(v: f64) -> f64 {
+    if v == 0.0 || !v.is_finite() {
+        return v;
+    }
+    let text = format!("{v:.5e}");
+    text.parse().unwrap_or(v)
+}
+
+/// Render `page` to `<dir>/<stem>.svg` (unless `svg` is false) and
+/// `<dir>/<stem>.png` and its data to `<dir>/<stem>.json`, with notes added
+/// for coinciding series; returns the paths written.
+pub fn save_page(page: &Page, dir: &Path, stem: &str) -> Result<Vec<PathBuf>, StudyError> {
+    save_page_as(page, dir, stem, true)
+}
+
+/// [`save_page`], optionally without the SVG.
+pub fn save_page_as(
+    page: &Page,
+    dir: &Path,
+    stem: &str,
+    svg_too: bool,
+) -> Result<Vec<PathBuf>, StudyError> {
     register_font()?;
-    std::fs::create_dir_all(dir)?;
+    crate::output::create_dir(dir)?;
+    let mut page = page.clone();
+    for fig in &mut page.panels {
+        let extra = fig.coincidence_notes();
+        fig.notes.extend(extra);
+    }
     let (w, h, rows) = page.size();
     let svg = dir.join(format!("{stem}.svg"));
     let png = dir.join(format!("{stem}.png"));
-    {
+    let json = dir.join(format!("{stem}.json"));
+    if svg_too {
         let root = SVGBackend::new(&svg, (w, h)).into_drawing_area();
-        draw_page(&root, page, rows)?;
-        root.present().map_err(perr)?;
+        draw_page(&root, &page, rows)?;
+        root.present()
+            .map_err(|e| StudyError::Plot(format!("{}: {e}", svg.display())))?;
     }
     {
-        let root = BitMapBackend::new(&png, (w, h)).into_drawing_area();
-        draw_page(&root, page, rows)?;
-        root.present().map_err(perr)?;
+        let mut rgb = vec![255u8; 3 * w as usize * h as usize];
+        {
+            let root = BitMapBackend::with_buffer(&mut rgb, (w, h)).into_drawing_area();
+            draw_page(&root, &page, rows)?;
+            root.present()
+                .map_err(|e| StudyError::Plot(format!("{}: {e}", png.display())))?;
+        }
+        crate::output::write_bytes(&png, &indexed_png(w, h, &rgb)?)?;
     }
-    let json = serde_json::to_string(page)?;
-    std::fs::write(dir.join(format!("{stem}.json")), json)?;
-    Ok(png)
+    // The data file holds the plotted numbers, to the 6 significant digits
+    // a plot can show (the full-precision results are in the reports).
+    for fig in &mut page.panels {
+        for s in &mut fig.series {
+            for p in &mut s.points {
+                *p = (round6(p.0), round6(p.1));
+            }
+            for x in &mut s.failed {
+                *x = round6(*x);
+            }
+        }
+    }
+    let file = PageFile {
+        schema_version: crate::SCHEMA_VERSION,
+        page,
+    };
+    crate::output::write_bytes(&json, serde_json::to_string(&file)?.as_bytes())?;
+    Ok(if svg_too {
+        vec![svg, png, json]
+    } else {
+        vec![png, json]
+    })
+}
+/// Encode an RGB image as an indexed PNG: the 255 most frequent colours
+/// form the palette (a chart has few: background, grid, series, tints) and
+/// every other pixel — antialiased edges and text — takes its nearest
+/// palette colour. Deterministic, and 4–8 times smaller than the RGB file.
+pub fn indexed_png(w: u32, h: u32, rgb: &[u8]) -> Result<Vec<u8>, StudyError> {
+    use std::collections::HashMap;
+    let mut count: HashMap<[u8; 3], u32> = HashMap::new();
+    for p in rgb.chunks_exact(3) {
+        *count.entry([p[0], p[1], p[2]]).or_insert(0) += 1;
+    }
+    let mut colours: Vec<([u8; 3], u32)> = count.into_iter().collect();
+    // Most frequent first; ties by colour, so the palette is deterministic.
+    colours.sort_by(|a, b| b.1.cmp(&a.1).then(a.0.cmp(&b.0)));
+    let palette: Vec<[u8; 3]> = colours.iter().take(255).map(|c| c.0).collect();
+    let mut index: HashMap<[u8; 3], u8> = palette
+        .iter()
+        .enumerate()
+        .map(|(i, c)| (*c, i as u8))
+        .collect();
+    let nearest = |c: [u8; 3]| -> u8 {
+        let d = |p: &[u8; 3]| {
+            (0..3)
+                .map(|k| (p[k] as i32 - c[k] as i32).pow(2))
+                .sum::<i32>()
+        };
+        (0..palette.len())
+            .min_by_key(|&i| d(&palette[i]))
+            .unwrap_or(0) as u8
+    };
+    let mut data = Vec::with_capacity(rgb.len() / 3);
+    for p in rgb.chunks_exact(3) {
+        let c = [p[0], p[1], p[2]];
+        let i = match index.get(&c) {
+            Some(i) => *i,
+            None => {
+                let i = nearest(c);
+                index.insert(c, i);
+                i
+            }
+        };
+        data.push(i);
+    }
+    let mut out = Vec::new();
+    {
+        let mut enc = png::Encoder::new(&mut out, w, h);
+        enc.set_color(png::ColorType::Indexed);
+        enc.set_depth(png::BitDepth::Eight);
+        enc.set_palette(palette.concat());
+        enc.set_compression(png::Compression::Best);
+        enc.set_filter(png::FilterType::NoFilter);
+        let perr = |e: png::EncodingError| StudyError::Plot(format!("PNG encoding: {e}"));
+        let mut wr = enc.write_header().map_err(perr)?;
+        wr.write_image_data(&data).map_err(perr)?;
+    }
+    Ok(out)
 }
 
 fn perr<E: std::fmt::Display>(e: E) -> StudyError {
@@ -452,20 +704,32 @@ pub fn tick(v: f64) -> String {
     }
 }
 
-/// Split a polyline into the runs of points inside both axes; the points
-/// outside are returned as failures (their x).
-fn runs(fig: &Figure, pts: &[(f64, f64)]) -> (Vec<Vec<(f64, f64)>>, Vec<f64>) {
+/// Split a series into the runs of points inside both axes (also breaking
+/// at the series' recorded gaps); points above the chart or non-finite are
+/// returned as failures (their x).
+fn runs(fig: &Figure, s: &Series) -> (Vec<Vec<(f64, f64)>>, Vec<f64>) {
     let mut out = Vec::new();
     let mut cur = Vec::new();
     let mut clipped = Vec::new();
-    for &(x, y) in pts {
+    let mut above = false;
+    for (i, &(x, y)) in s.points.iter().enumerate() {
+        if s.breaks.contains(&i) && !cur.is_empty() {
+            out.push(std::mem::take(&mut cur));
+        }
         if fig.x.contains(x) && fig.y.contains(y) {
             cur.push((x, y));
+            above = false;
         } else {
             // Only blow-ups count as failures; values below the scale (or
-            // zero on a log axis) just end the line.
+            // zero on a log axis) just end the line. One cross where a
+            // curve leaves the top, not one per point above it.
             if fig.x.contains(x) && (!y.is_finite() || y > fig.y.max) {
-                clipped.push(x);
+                if !above {
+                    clipped.push(x);
+                }
+                above = true;
+            } else {
+                above = false;
             }
             if !cur.is_empty() {
                 out.push(std::mem::take(&mut cur));
@@ -477,6 +741,42 @@ fn runs(fig: &Figure, pts: &[(f64, f64)]) -> (Vec<Vec<(f64, f64)>>, Vec<f64>) {
     }
     (out, clipped)
 }
+
+/// Legend glyph of a series at (x, y) in panel pixels: its line (with its
+/// dash pattern) over 0..24 px and its marker at 12.
+fn legend_glyph<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    s: &Series,
+    x: i32,
+    y: i32,
+) -> Result<(), StudyError> {
+    let c = s.color.c();
+    let (fs, ss) = (c.filled(), c.stroke_width(2));
+    if s.line {
+        let pieces: &[(i32, i32)] = match s.dash {
+            Dash::Solid => &[(0, 24)],
+            Dash::Dashed => &[(0, 9), (15, 24)],
+            Dash::Dotted => &[(0, 2), (6, 8), (12, 14), (18, 20), (23, 24)],
+            Dash::DashDot => &[(0, 8), (11, 13), (16, 24)],
+        };
+        for &(a, b) in pieces {
+            area.draw(&PathElement::new(vec![(x + a, y), (x + b, y)], ss))
+                .map_err(perr)?;
+        }
+    }
+    let (filled, hollow) = marker_shape(s.marker);
+    let mv = |v: Pixels| -> Pixels { v.into_iter().map(|(a, b)| (a + x + 12, b + y)).collect() };
+    if !filled.is_empty() {
+        area.draw(&Polygon::new(mv(filled), fs)).map_err(perr)?;
+    }
+    if !hollow.is_empty() {
+        area.draw(&PathElement::new(mv(hollow), ss)).map_err(perr)?;
+    }
+    Ok(())
+}
+
+/// Width of the legend strip right of a chart with an outside legend.
+const LEGEND_WIDTH: i32 = 300;
 
 fn draw_chart<'a, DB, X, Y>(
     area: &'a DrawingArea<DB, Shift>,
@@ -496,23 +796,46 @@ where
     let any_failed = fig
         .series
         .iter()
-        .any(|s| !runs(fig, &s.points).1.is_empty() || s.failed.iter().any(|&x| fig.x.contains(x)));
+        .any(|s| !runs(fig, s).1.is_empty() || s.failed.iter().any(|&x| fig.x.contains(x)));
     if any_failed {
         notes.push("× on top edge: failed or off-scale (clipped)".into());
     }
+    let legend_items = fig.series.iter().filter(|s| !s.label.is_empty()).count()
+        + fig.fills.iter().filter(|f| !f.label.is_empty()).count();
+    let outside = fig.legend == Legend::Outside && legend_items > 0;
     let mut chart = ChartBuilder::on(area)
-        .caption(&fig.title, ("sans-serif", 22))
+        .caption(&fig.title, ("sans-serif", 21))
         .margin(12)
         .margin_bottom(12 + 18 * notes.len() as i32)
-        .margin_right(if fig.legend == Legend::Outside {
-            290
-        } else {
-            12
-        })
+        .margin_right(if outside { LEGEND_WIDTH } else { 12 })
         .x_label_area_size(48)
         .y_label_area_size(if fig.y_categories.is_empty() { 72 } else { 170 })
         .build_cartesian_2d(xs, ys)
         .map_err(perr)?;
+
+    // Fills first, as opaque tints, so the grid drawn next stays visible
+    // over them; vertices are clamped to the window (the contour tracer
+    // closes loops along it).
+    let clamp = |a: &Axis, v: f64| v.max(a.min).min(a.max);
+    for fill in &fig.fills {
+        let mut loops: Vec<&(usize, Vec<(f64, f64)>)> = fill.loops.iter().collect();
+        loops.sort_by_key(|l| l.0);
+        for (depth, pts) in loops {
+            let color = if depth % 2 == 0 {
+                fill.color
+            } else {
+                fill.hole
+            };
+            let poly: Vec<(f64, f64)> = pts
+                .iter()
+                .map(|&(x, y)| (clamp(&fig.x, x), clamp(&fig.y, y)))
+                .collect();
+            chart
+                .draw_series(std::iter::once(Polygon::new(poly, color.c().filled())))
+                .map_err(perr)?;
+        }
+    }
+
     let xlog = fig.x.log;
     let ylog = fig.y.log;
     let fmt_x = move |v: &f64| if xlog { tick(*v) } else { tick_lin(*v) };
@@ -540,93 +863,106 @@ where
         })
         .x_label_formatter(&fmt_x)
         .y_label_formatter(&fmt_y)
-        .light_line_style(RGBColor(235, 235, 235))
-        .bold_line_style(RGBColor(205, 205, 205))
+        // No light sub-grid: it doubles an SVG's size and adds little to
+        // reading values off a log axis with labelled decades.
+        .max_light_lines(0)
+        .light_line_style(RGBColor(235, 235, 235).mix(0.8))
+        .bold_line_style(RGBColor(190, 190, 190).mix(0.8))
         .draw()
         .map_err(perr)?;
 
-    for fill in &fig.fills {
-        let style = fill.color.c().mix(fill.alpha).filled();
-        let inside = |r: &Rect| {
-            let c = |a: &Axis, v: f64| v.max(a.min).min(a.max);
-            Rectangle::new(
-                [
-                    (c(&fig.x, r.x0), c(&fig.y, r.y0)),
-                    (c(&fig.x, r.x1), c(&fig.y, r.y1)),
-                ],
-                style,
-            )
-        };
-        let drawn = chart
-            .draw_series(fill.rects.iter().map(inside))
-            .map_err(perr)?;
-        if !fill.label.is_empty() {
-            drawn
-                .label(fill.label.as_str())
-                .legend(move |(x, y)| Rectangle::new([(x + 4, y - 6), (x + 20, y + 6)], style));
-        }
-    }
     for o in &fig.outlines {
         let style = o.color.c().stroke_width(2);
-        chart
-            .draw_series(o.segs.iter().filter_map(|s| {
-                let ok = s
-                    .iter()
-                    .all(|&(x, y)| fig.x.contains(x) && fig.y.contains(y));
-                ok.then(|| PathElement::new(s.to_vec(), style))
-            }))
-            .map_err(perr)?;
+        for p in &o.paths {
+            // Outline pieces outside the window are dropped point-wise.
+            let mut run: Vec<(f64, f64)> = Vec::new();
+            for &(x, y) in p {
+                if fig.x.contains(x) && fig.y.contains(y) {
+                    run.push((x, y));
+                } else if run.len() > 1 {
+                    chart
+                        .draw_series(std::iter::once(PathElement::new(
+                            std::mem::take(&mut run),
+                            style,
+                        )))
+                        .map_err(perr)?;
+                } else {
+                    run.clear();
+                }
+            }
+            if run.len() > 1 {
+                chart
+                    .draw_series(std::iter::once(PathElement::new(run, style)))
+                    .map_err(perr)?;
+            }
+        }
     }
 
     for s in &fig.series {
         let color = s.color.c();
         let line_style = color.stroke_width(2);
-        let (segments, mut failed) = runs(fig, &s.points);
+        let (segments, mut failed) = runs(fig, s);
         failed.extend(s.failed.iter().copied().filter(|&x| fig.x.contains(x)));
         if s.line {
             for run in &segments {
-                if s.dashed {
-                    chart
-                        .draw_series(DashedLineSeries::new(run.iter().copied(), 8, 5, line_style))
-                        .map_err(perr)?;
-                } else {
-                    chart
-                        .draw_series(LineSeries::new(run.iter().copied(), line_style))
-                        .map_err(perr)?;
+                let pts = run.iter().copied();
+                match s.dash {
+                    Dash::Solid => {
+                        chart
+                            .draw_series(LineSeries::new(pts, line_style))
+                            .map_err(perr)?;
+                    }
+                    Dash::Dashed => {
+                        chart
+                            .draw_series(DashedLineSeries::new(pts, 9, 6, line_style))
+                            .map_err(perr)?;
+                    }
+                    Dash::Dotted => {
+                        chart
+                            .draw_series(DashedLineSeries::new(pts, 2, 4, line_style))
+                            .map_err(perr)?;
+                    }
+                    Dash::DashDot => {
+                        // Dash-dot as two interleaved dash patterns.
+                        chart
+                            .draw_series(DashedLineSeries::new(pts.clone(), 8, 9, line_style))
+                            .map_err(perr)?;
+                        chart
+                            .draw_series(DashedLineSeries::new(pts, 2, 15, line_style))
+                            .map_err(perr)?;
+                    }
                 }
             }
         }
         let pts: Vec<(f64, f64)> = segments.concat();
         let (fs, ss) = (color.filled(), color.stroke_width(2));
         let (filled, hollow) = marker_shape(s.marker);
-        let anno = chart
-            .draw_series(pts.iter().step_by(s.marker_every.max(1)).map(|&p| {
-                EmptyElement::at(p)
-                    + Polygon::new(filled.clone(), fs)
-                    + PathElement::new(hollow.clone(), ss)
-            }))
-            .map_err(perr)?;
-        if !s.label.is_empty() {
-            // One concrete element type for every marker, as plotters'
-            // legend closure needs: line (or dashes) plus marker polygon.
-            // Glyph drawn from the anchor rightwards (plotters puts the
-            // anchor at the legend box's left margin): line over 0..24 px
-            // with the marker at 12.
-            let shift = |v: Pixels| -> Pixels { v.into_iter().map(|(a, b)| (a + 12, b)).collect() };
-            let (filled, hollow) = marker_shape(s.marker);
-            let (filled, hollow) = (shift(filled), shift(hollow));
-            let (head, tail) = match (s.line, s.dashed) {
-                (false, _) => (vec![], vec![]),
-                (true, false) => (vec![(0, 0), (24, 0)], vec![]),
-                (true, true) => (vec![(0, 0), (8, 0)], vec![(16, 0), (24, 0)]),
-            };
-            anno.label(s.label.as_str()).legend(move |(x, y)| {
-                EmptyElement::at((x, y))
-                    + PathElement::new(head.clone(), ss)
-                    + PathElement::new(tail.clone(), ss)
-                    + Polygon::new(filled.clone(), fs)
-                    + PathElement::new(hollow.clone(), ss)
-            });
+        // Dense lines get a marker every few points only (about 30 per
+        // line): enough to tell series apart, not a smear of symbols.
+        let every = if s.line {
+            s.marker_every.max(pts.len().div_ceil(30)).max(1)
+        } else {
+            s.marker_every.max(1)
+        };
+        // One element per marker (a filled polygon or a hollow outline),
+        // never an empty companion: SVG size is per element.
+        if !filled.is_empty() {
+            chart
+                .draw_series(
+                    pts.iter()
+                        .step_by(every)
+                        .map(|&p| EmptyElement::at(p) + Polygon::new(filled.clone(), fs)),
+                )
+                .map_err(perr)?;
+        }
+        if !hollow.is_empty() {
+            chart
+                .draw_series(
+                    pts.iter()
+                        .step_by(every)
+                        .map(|&p| EmptyElement::at(p) + PathElement::new(hollow.clone(), ss)),
+                )
+                .map_err(perr)?;
         }
         if !failed.is_empty() {
             // Failures sit on the top edge, clipped, in the series' colour.
@@ -639,55 +975,43 @@ where
         }
     }
 
-    if fig.legend == Legend::Outside {
-        // Drawn by hand in the right margin, in panel pixels.
-        let (px, py) = chart.plotting_area().get_pixel_range();
-        let (bx, by) = area.get_base_pixel();
-        let x0 = px.end - bx + 14;
-        let mut y = py.start - by + 10;
-        for s in fig.series.iter().filter(|s| !s.label.is_empty()) {
-            let c = s.color.c();
-            let (fs, ss) = (c.filled(), c.stroke_width(2));
-            let (filled, hollow) = marker_shape(s.marker);
-            let mv = |v: Pixels| -> Pixels {
-                v.into_iter().map(|(a, b)| (a + x0 + 12, b + y)).collect()
-            };
-            if s.line {
-                area.draw(&PathElement::new(vec![(x0, y), (x0 + 24, y)], ss))
-                    .map_err(perr)?;
-            }
-            area.draw(&Polygon::new(mv(filled), fs)).map_err(perr)?;
-            area.draw(&PathElement::new(mv(hollow), ss)).map_err(perr)?;
-            area.draw_text(
-                &s.label,
-                &("sans-serif", 14).into_font().color(&BLACK),
-                (x0 + 32, y - 8),
-            )
+    let (px, py) = chart.plotting_area().get_pixel_range();
+    let (bx, by) = area.get_base_pixel();
+    if fig.legend != Legend::Hidden && legend_items > 0 {
+        let font = ("sans-serif", 14).into_font().color(&BLACK);
+        let rows = legend_items as i32;
+        let (x0, mut y) = match fig.legend {
+            Legend::Outside => (px.end - bx + 14, py.start - by + 10),
+            Legend::UpperLeft => (px.start - bx + 10, py.start - by + 14),
+            Legend::LowerLeft => (px.start - bx + 10, py.end - by - 20 * rows),
+            Legend::UpperRight => (px.end - bx - 260, py.start - by + 14),
+            Legend::LowerRight => (px.end - bx - 260, py.end - by - 20 * rows),
+            Legend::Hidden => unreachable!("hidden legends are not drawn"),
+        };
+        if fig.legend != Legend::Outside {
+            area.draw(&Rectangle::new(
+                [(x0 - 6, y - 12), (x0 + 254, y + 20 * rows - 8)],
+                WHITE.mix(0.85).filled(),
+            ))
             .map_err(perr)?;
+        }
+        for f in fig.fills.iter().filter(|f| !f.label.is_empty()) {
+            area.draw(&Rectangle::new(
+                [(x0 + 4, y - 6), (x0 + 20, y + 6)],
+                f.color.c().filled(),
+            ))
+            .map_err(perr)?;
+            area.draw_text(&f.label, &font, (x0 + 32, y - 8))
+                .map_err(perr)?;
             y += 20;
         }
-    } else if fig.legend != Legend::Hidden && fig.series.iter().any(|s| !s.label.is_empty())
-        || fig.fills.iter().any(|f| !f.label.is_empty())
-    {
-        let plot_w = chart.plotting_area().dim_in_pixel().0 as i32;
-        chart
-            .configure_series_labels()
-            .position(match fig.legend {
-                Legend::UpperRight => SeriesLabelPosition::UpperRight,
-                Legend::LowerRight => SeriesLabelPosition::LowerRight,
-                Legend::UpperLeft => SeriesLabelPosition::UpperLeft,
-                Legend::LowerLeft => SeriesLabelPosition::LowerLeft,
-                Legend::Outside | Legend::Hidden => SeriesLabelPosition::Coordinate(plot_w + 12, 0),
-            })
-            .label_font(("sans-serif", 14))
-            .legend_area_size(32)
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK)
-            .draw()
-            .map_err(perr)?;
+        for s in fig.series.iter().filter(|s| !s.label.is_empty()) {
+            legend_glyph(area, s, x0, y)?;
+            area.draw_text(&s.label, &font, (x0 + 32, y - 8))
+                .map_err(perr)?;
+            y += 20;
+        }
     }
-    let (px, _) = chart.plotting_area().get_pixel_range();
-    let (bx, _) = area.get_base_pixel();
     let (_, h) = area.dim_in_pixel();
     let mut y0 = h as i32 - 6 - 18 * notes.len() as i32;
     for n in &notes {
@@ -726,87 +1050,4 @@ fn marker_shape(m: Marker) -> (Pixels, Pixels) {
         Marker::Triangle => (vec![(0, -5), (5, 4), (-5, 4)], vec![]),
         Marker::Diamond => (vec![(0, -6), (5, 0), (0, 6), (-5, 0)], vec![]),
     }
-}
-
-/// Fill the cells of a uniform grid over the chart where `inside(x, y)`
-/// holds, merged into row strips (few rectangles, small SVG); also returns
-/// the outline of the set by marching squares on `level(x, y)` (the set is
-/// `level ≤ 0`).
-pub fn region(
-    x: (f64, f64),
-    y: (f64, f64),
-    n: usize,
-    level: impl Fn(f64, f64) -> f64,
-) -> (Vec<Rect>, Vec<[(f64, f64); 2]>) {
-    let (nx, ny) = (n, n);
-    let hx = (x.1 - x.0) / nx as f64;
-    let hy = (y.1 - y.0) / ny as f64;
-    // Node values, row-major over (ny+1) × (nx+1).
-    let level = |a: f64, b: f64| {
-        let v = level(a, b);
-        if v.is_nan() { f64::INFINITY } else { v }
-    };
-    let vals: Vec<f64> = (0..=ny)
-        .flat_map(|j| (0..=nx).map(move |i| (i, j)))
-        .map(|(i, j)| level(x.0 + i as f64 * hx, y.0 + j as f64 * hy))
-        .collect();
-    let at = |i: usize, j: usize| vals[j * (nx + 1) + i];
-    let mut rects = Vec::new();
-    for j in 0..ny {
-        let mut start: Option<usize> = None;
-        for i in 0..=nx {
-            let inside = i < nx && {
-                let c = level(x.0 + (i as f64 + 0.5) * hx, y.0 + (j as f64 + 0.5) * hy);
-                c <= 0.0
-            };
-            match (inside, start) {
-                (true, None) => start = Some(i),
-                (false, Some(s)) => {
-                    rects.push(Rect {
-                        x0: x.0 + s as f64 * hx,
-                        y0: y.0 + j as f64 * hy,
-                        x1: x.0 + i as f64 * hx,
-                        y1: y.0 + (j + 1) as f64 * hy,
-                    });
-                    start = None;
-                }
-                _ => {}
-            }
-        }
-    }
-    let mut segs = Vec::new();
-    let interp = |p: (f64, f64), q: (f64, f64), a: f64, b: f64| {
-        let t = if (b - a).abs() > 0.0 && a.is_finite() && b.is_finite() {
-            (a / (a - b)).clamp(0.0, 1.0)
-        } else {
-            0.5
-        };
-        (p.0 + t * (q.0 - p.0), p.1 + t * (q.1 - p.1))
-    };
-    for j in 0..ny {
-        for i in 0..nx {
-            let px = |ii: usize, jj: usize| (x.0 + ii as f64 * hx, y.0 + jj as f64 * hy);
-            let c = [
-                (px(i, j), at(i, j)),
-                (px(i + 1, j), at(i + 1, j)),
-                (px(i + 1, j + 1), at(i + 1, j + 1)),
-                (px(i, j + 1), at(i, j + 1)),
-            ];
-            let mut cross = Vec::with_capacity(4);
-            for k in 0..4 {
-                let (p, a) = c[k];
-                let (q, b) = c[(k + 1) % 4];
-                if (a <= 0.0) != (b <= 0.0) {
-                    cross.push(interp(p, q, a, b));
-                }
-            }
-            if cross.len() == 2 {
-                segs.push([cross[0], cross[1]]);
-            } else if cross.len() == 4 {
-                segs.push([cross[0], cross[1]]);
-                segs.push([cross[2], cross[3]]);
-            }
-        }
-    }
-    (rects, segs)
 }

@@ -11,21 +11,25 @@
 //! - the imaginary-axis limit (largest y with |R(iy')| ≤ 1 on [0, y]);
 //! - A-stability (|R| ≤ 1 on the left half-plane, sampled) and L-stability
 //!   (additionally |R(z)| → 0 as |z| → ∞);
+//! - |R(−10⁸)| and the limit |R(−∞)|;
+//! - which other methods have the same R(z) (so their curves coincide);
 //! - a Δt sweep of the per-step growth factor |yₙ₊₁|/|yₙ| for stiff,
 //!   oscillatory, growing (λ > 0, ill posed) and zero (λ = 0, mildly ill
-//!   posed) λ, stepped and compared with |R(z)| and the exact |e^z|;
+//!   posed) λ, stepped and compared with |R(z)|, the exact |e^z| and the
+//!   exact largest stable Δt = r/|λ| (r the distance from 0 to the region's
+//!   boundary along λ's ray);
 //! - the lecture's example: forward Euler on y' = −y with Δt = 0.5 and 3.
 
 mod plots;
 
-pub use plots::write;
-
 use num_complex::Complex64;
 use rayon::prelude::*;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use crate::fit::{bisect, logspace};
-use crate::{Config, StudyError};
+use crate::output::FileEntry;
+use crate::sweep::Sweep as StudySweep;
+use crate::{Config, SCHEMA_VERSION, StudyError};
 use ode::{Catalog, DynStepper, OdeError, OdeSystem, integrate_fixed};
 
 /// Largest |z| searched for a boundary; beyond it a region counts as
@@ -78,10 +82,12 @@ impl OdeSystem for Linear {
 }
 
 /// Stability facts of one method.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct MethodStability {
     /// Method id.
     pub id: String,
+    /// Catalog family (`Explicit`, `Implicit`, `Adaptive`, …).
+    pub family: String,
     /// Classical order.
     pub order: u32,
     /// Implicit method.
@@ -99,8 +105,18 @@ pub struct MethodStability {
     pub a_stable: bool,
     /// Measured: A-stable and |R(z)| < 1e-4 at |z| = 1e8 in the left half-plane.
     pub l_stable: bool,
-    /// |R(−10⁸)|, the behaviour at infinity (0 for L-stable, 1 for the trapezoidal rule).
+    /// lim |R(x)| as x → −∞ along the real axis: 0 for an L-stable method, 1
+    /// for the trapezoidal rule and implicit midpoint; `null` where |R|
+    /// grows without bound (every explicit method: R is a polynomial) or
+    /// there is no R. Estimated by Richardson extrapolation from
+    /// x = −10¹² and −2·10¹², which removes the c/x term of a rational R.
     pub r_at_infinity: Option<f64>,
+    /// |R(−10⁸)|, evaluated exactly (for an explicit method the stability
+    /// polynomial by forward substitution, so 1.7·10⁴⁵ for DOPRI5).
+    pub abs_r_at_minus_1e8: Option<f64>,
+    /// Other methods of the catalog with the same R(z) (equal to 10⁻¹⁰ at
+    /// 24 sample points): their stability curves coincide.
+    pub same_r_as: Vec<String>,
     /// What the method's documentation claims (`stability_properties`).
     pub a_stable_claimed: Option<bool>,
     /// What the method's documentation claims.
@@ -108,7 +124,7 @@ pub struct MethodStability {
 }
 
 /// One stepped point of a Δt sweep.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct SweepPoint {
     /// Step size.
     pub dt: f64,
@@ -128,7 +144,7 @@ pub struct SweepPoint {
 }
 
 /// A Δt sweep of one method on one λ.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct Sweep {
     /// Method id.
     pub method: String,
@@ -143,10 +159,22 @@ pub struct Sweep {
     /// Smallest swept Δt at which the method grows although the exact
     /// solution does not (|e^z| ≤ 1); `None` if it never does.
     pub first_unstable_dt: Option<f64>,
+    /// The exact largest stable step: r/|λ| with r the distance from 0 to
+    /// the boundary of {|R| ≤ 1} along λ's ray (bisected on R to 10⁻¹²).
+    /// `None` with `dt_max_kind` = `every_dt` (no boundary up to
+    /// |z| = [`SEARCH_LIMIT`]) or `no_r`; 0 with `no_dt` (unstable at every
+    /// Δt > 0, as forward Euler on λ = 10i).
+    pub dt_max_exact: Option<f64>,
+    /// `limit`, `every_dt`, `no_dt` or `no_r` (see `dt_max_exact`); `none`
+    /// for λ with Re λ ≥ 0 (the exact solution does not decay either).
+    pub dt_max_kind: String,
+    /// Largest |growth − |R(z)||/|R(z)| over the points where both exist
+    /// (the stepped method against its own R).
+    pub max_dev_from_r: Option<f64>,
 }
 
 /// The lecture's forward-Euler example run.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct FeRun {
     /// Step size.
     pub dt: f64,
@@ -158,12 +186,16 @@ pub struct FeRun {
     pub exact: Vec<f64>,
 }
 
-/// Everything the stability study measured.
-#[derive(Debug, Clone, Serialize)]
+/// Everything the stability study measured (`stability.json`).
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct StabilityReport {
+    /// [`SCHEMA_VERSION`].
+    pub schema_version: u32,
     /// One entry per catalog method.
     pub methods: Vec<MethodStability>,
-    /// Δt sweeps, per method and case (written to `stability/sweeps.json`).
+    /// Δt sweeps, per method and case (plotted; the growth factors are in
+    /// the figures' JSON, `stability/sweeps_<case>.json`, and the exact Δt
+    /// limits in the README's table).
     #[serde(skip)]
     pub sweeps: Vec<Sweep>,
     /// The lecture's forward-Euler example (absent if the catalog has no
@@ -238,10 +270,9 @@ fn scan_grid(ratio: f64) -> Vec<f64> {
     v
 }
 
-/// First |z| along direction `dir` (unit complex) where `grows(|z|)`,
-/// refined by bisection; `None` if none up to [`SEARCH_LIMIT`]. `Some(0)` if
-/// it already grows at the first scan point (as forward Euler on the
-/// imaginary axis).
+/// First |z| along the scan grid where `grows(|z|)`, refined by bisection;
+/// `None` if none up to [`SEARCH_LIMIT`]. `Some(0)` if it already grows at
+/// the first scan point (as forward Euler on the imaginary axis).
 fn first_growth(grid: &[f64], mut grows: impl FnMut(f64) -> bool) -> Option<f64> {
     let mut prev = 0.0;
     for &r in grid {
@@ -261,7 +292,52 @@ pub fn r_abs(m: &DynStepper, z: Complex64) -> Option<f64> {
     m.stability(z).map(|r| r.norm())
 }
 
-/// Stability facts of one method built from the catalog.
+/// Distance from 0 to the boundary of {|R| ≤ 1} along the ray through the
+/// unit complex number `dir`, by a geometric scan (ratio 1.01) and
+/// bisection; `None` if no boundary up to [`SEARCH_LIMIT`].
+pub fn ray_boundary(m: &DynStepper, dir: Complex64) -> Option<f64> {
+    let grows = |r: f64| r_abs(m, dir * r).is_none_or(|a| a > 1.0 + GROWTH_TOL);
+    first_growth(&scan_grid(1.01), grows)
+}
+
+/// lim_{x→−∞} |R(x)|: Richardson extrapolation 2R(2x) − R(x) at
+/// x = −10¹² (exact for R(x) = R∞ + c/x); `None` if |R| keeps growing.
+pub fn r_limit(m: &DynStepper) -> Option<f64> {
+    let x = Complex64::new(-1e12, 0.0);
+    let (r1, r2) = (m.stability(x)?, m.stability(2.0 * x)?);
+    if r1.norm() > 1e3 && r2.norm() > 1.5 * r1.norm() {
+        return None;
+    }
+    let lim = (2.0 * r2 - r1).norm();
+    lim.is_finite().then_some(lim)
+}
+
+/// Sample points for comparing two stability functions.
+fn r_samples() -> Vec<Complex64> {
+    let mut v = Vec::new();
+    for r in [0.3, 1.1, 2.7, 6.0] {
+        for k in 0..6 {
+            let th = 0.37 + std::f64::consts::TAU * k as f64 / 6.0;
+            v.push(Complex64::from_polar(r, th));
+        }
+    }
+    v
+}
+
+/// Do the two methods have the same R(z) (to 10⁻¹⁰ relative at 24 points
+/// of |z| ≤ 6)? Distinct rational functions of low degree cannot agree
+/// there.
+pub fn same_r(a: &DynStepper, b: &DynStepper) -> bool {
+    r_samples()
+        .iter()
+        .all(|&z| match (a.stability(z), b.stability(z)) {
+            (Some(x), Some(y)) => (x - y).norm() <= 1e-10 * x.norm().max(1.0),
+            _ => false,
+        })
+}
+
+/// Stability facts of one method built from the catalog (`same_r_as` is
+/// filled in by [`analyze`], which sees the whole catalog).
 pub fn analyze_method(
     catalog: &Catalog,
     id: &str,
@@ -292,7 +368,7 @@ pub fn analyze_method(
     .map(|x| -x);
 
     // A-stability: sample the closed left half-plane on a polar grid.
-    let (a_stable, l_stable, r_inf) = if has_r {
+    let (a_stable, l_stable) = if has_r {
         let radii = logspace(1e-3, 1e8, 111);
         let a = radii.iter().all(|&r| {
             (0..=32).all(|k| {
@@ -304,13 +380,19 @@ pub fn analyze_method(
             let th = std::f64::consts::FRAC_PI_2 + std::f64::consts::PI * (k as f64 + 0.5) / 9.0;
             r_abs(&m1, Complex64::from_polar(1e8, th)).is_some_and(|v| v < 1e-4)
         });
-        (a, a && far, r_abs(&m1, Complex64::new(-1e8, 0.0)))
+        (a, a && far)
     } else {
-        (false, false, None)
+        (false, false)
     };
     let claimed = m1.stability_properties();
+    let family = catalog
+        .entries()
+        .iter()
+        .find(|e| e.id == id)
+        .map_or_else(|| "unknown".into(), |e| format!("{:?}", e.family));
     Ok(MethodStability {
         id: id.to_string(),
+        family,
         order: m1.order(),
         implicit: m1.is_implicit(),
         has_stability_function: has_r,
@@ -319,7 +401,9 @@ pub fn analyze_method(
         imag_axis_limit,
         a_stable,
         l_stable,
-        r_at_infinity: r_inf,
+        r_at_infinity: if has_r { r_limit(&m1) } else { None },
+        abs_r_at_minus_1e8: r_abs(&m1, Complex64::new(-1e8, 0.0)),
+        same_r_as: Vec::new(),
         a_stable_claimed: claimed.map(|c| c.a_stable),
         l_stable_claimed: claimed.map(|c| c.l_stable),
     })
@@ -347,6 +431,7 @@ pub fn sweep(
     let mut st = catalog.build(id, dim)?;
     let probe = catalog.build(id, 1)?;
     let mut first_unstable_dt = None;
+    let mut max_dev: Option<f64> = None;
     let points = logspace(a, b, opts.sweep_points)
         .into_iter()
         .map(|dt| {
@@ -360,17 +445,37 @@ pub fn sweep(
             if exact <= 1.0 && bad && first_unstable_dt.is_none() {
                 first_unstable_dt = Some(dt);
             }
+            let r = r_abs(&probe, z);
+            if let (Some(g), Some(r)) = (growth, r)
+                && r > 0.0
+                && g.is_finite()
+            {
+                let d = (g - r).abs() / r;
+                max_dev = Some(max_dev.map_or(d, |m: f64| m.max(d)));
+            }
             SweepPoint {
                 dt,
                 z_re: z.re,
                 z_im: z.im,
                 growth,
-                r_abs: r_abs(&probe, z),
+                r_abs: r,
                 exact,
                 error,
             }
         })
         .collect();
+    let has_r = probe.stability(Complex64::new(-0.5, 0.0)).is_some();
+    let (dt_max_exact, kind) = if lambda.re > 0.0 || lambda.norm() == 0.0 {
+        (None, "none")
+    } else if !has_r {
+        (None, "no_r")
+    } else {
+        match ray_boundary(&probe, lambda / lambda.norm()) {
+            None => (None, "every_dt"),
+            Some(0.0) => (Some(0.0), "no_dt"),
+            Some(r) => (Some(r / lambda.norm()), "limit"),
+        }
+    };
     Ok(Sweep {
         method: id.to_string(),
         case: name.to_string(),
@@ -378,12 +483,15 @@ pub fn sweep(
         lambda_im: lambda.im,
         points,
         first_unstable_dt,
+        dt_max_exact,
+        dt_max_kind: kind.into(),
+        max_dev_from_r: max_dev,
     })
 }
 
 /// The lecture's example (slide "Example"): forward Euler on y' = −y,
 /// y⁰ = 1, t ∈ [0, 12], with Δt = 0.5 (stable, |1 − 0.5| < 1) and Δt = 3
-/// (unstable, |1 − 3| = 2). The one place a study names a method.
+/// (unstable, |1 − 3| = 2).
 pub fn forward_euler_example(catalog: &Catalog) -> Result<Vec<FeRun>, StudyError> {
     if !catalog.ids().any(|i| i == "forward_euler") {
         return Ok(Vec::new());
@@ -407,38 +515,54 @@ pub fn forward_euler_example(catalog: &Catalog) -> Result<Vec<FeRun>, StudyError
         .collect()
 }
 
-/// Run the whole stability study on the catalog (parallel over methods;
-/// the results do not depend on the thread count).
-pub fn analyze(
+/// One unit of the study: a method's facts and its four sweeps.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct MethodUnit {
+    /// Facts.
+    pub stability: MethodStability,
+    /// Sweeps, one per case.
+    pub sweeps: Vec<Sweep>,
+}
+
+/// Facts and sweeps of one method.
+pub fn method_unit(catalog: &Catalog, id: &str, opts: &Options) -> Result<MethodUnit, StudyError> {
+    let stability = analyze_method(catalog, id, opts)?;
+    let sweeps = cases()
+        .into_iter()
+        .map(|c| sweep(catalog, id, c, opts))
+        .collect::<Result<Vec<_>, _>>()?;
+    Ok(MethodUnit { stability, sweeps })
+}
+
+/// Put the units together: coincident stability functions, the lecture's
+/// example, the method note.
+pub fn assemble(
     catalog: &Catalog,
     opts: &Options,
-    progress: bool,
+    units: Vec<MethodUnit>,
 ) -> Result<StabilityReport, StudyError> {
-    let ids: Vec<String> = catalog.ids().map(String::from).collect();
-    let cases = cases();
-    let pb = crate::progress::bar(progress, ids.len() * (1 + cases.len()), "stability");
-    let methods = ids
-        .par_iter()
-        .map(|id| {
-            let r = analyze_method(catalog, id, opts);
-            pb.inc(1);
-            r
-        })
-        .collect::<Result<Vec<_>, _>>()?;
-    let jobs: Vec<(&String, usize)> = ids
-        .iter()
-        .flat_map(|id| (0..cases.len()).map(move |k| (id, k)))
-        .collect();
-    let sweeps = jobs
-        .par_iter()
-        .map(|(id, k)| {
-            let r = sweep(catalog, id, cases[*k], opts);
-            pb.inc(1);
-            r
-        })
-        .collect::<Result<Vec<_>, _>>()?;
-    pb.finish_and_clear();
+    let built: Vec<(String, DynStepper)> = catalog
+        .ids()
+        .map(|id| Ok((id.to_string(), catalog.build(id, 1)?)))
+        .collect::<Result<_, StudyError>>()?;
+    let mut methods = Vec::new();
+    let mut sweeps = Vec::new();
+    for u in units {
+        let mut m = u.stability;
+        if m.has_stability_function
+            && let Some((_, me)) = built.iter().find(|(i, _)| *i == m.id)
+        {
+            m.same_r_as = built
+                .iter()
+                .filter(|(i, o)| *i != m.id && same_r(me, o))
+                .map(|(i, _)| i.clone())
+                .collect();
+        }
+        methods.push(m);
+        sweeps.extend(u.sweeps);
+    }
     Ok(StabilityReport {
+        schema_version: SCHEMA_VERSION,
         methods,
         sweeps,
         forward_euler_example: forward_euler_example(catalog)?,
@@ -451,7 +575,53 @@ pub fn analyze(
     })
 }
 
-/// Analyse `cfg.catalog`.
-pub fn run(cfg: &Config) -> Result<StabilityReport, StudyError> {
-    analyze(&cfg.catalog, &Options::new(cfg.quick), cfg.progress)
+/// The whole study on a catalog, without sharding (tests and library use).
+pub fn analyze(catalog: &Catalog, opts: &Options) -> Result<StabilityReport, StudyError> {
+    let units = catalog
+        .ids()
+        .collect::<Vec<_>>()
+        .par_iter()
+        .map(|id| method_unit(catalog, id, opts))
+        .collect::<Result<Vec<_>, _>>()?;
+    assemble(catalog, opts, units)
+}
+
+/// The stability study as a sweep over methods.
+pub struct StabilityStudy;
+
+impl StudySweep for StabilityStudy {
+    const ID: &'static str = "stability";
+    type Shared = Vec<String>;
+    type Unit = MethodUnit;
+    type Report = StabilityReport;
+
+    fn prepare(cfg: &Config) -> Result<Vec<String>, StudyError> {
+        Ok(cfg.catalog.ids().map(String::from).collect())
+    }
+    fn keys(_cfg: &Config, ids: &Vec<String>) -> Vec<String> {
+        ids.clone()
+    }
+    fn run_unit(
+        cfg: &Config,
+        ids: &Vec<String>,
+        index: usize,
+        _out: &std::path::Path,
+    ) -> Result<(MethodUnit, Vec<FileEntry>), StudyError> {
+        let u = method_unit(&cfg.catalog, &ids[index], &Options::new(cfg.quick))?;
+        Ok((u, Vec::new()))
+    }
+    fn assemble(
+        cfg: &Config,
+        _ids: &Vec<String>,
+        units: Vec<MethodUnit>,
+    ) -> Result<StabilityReport, StudyError> {
+        assemble(&cfg.catalog, &Options::new(cfg.quick), units)
+    }
+    fn write(
+        cfg: &Config,
+        r: &StabilityReport,
+        w: &mut crate::output::Writer,
+    ) -> Result<Vec<crate::report::Section>, StudyError> {
+        plots::write(r, cfg, w)
+    }
 }

@@ -3,10 +3,12 @@
 use std::fmt::Write as _;
 
 use num_complex::Complex64;
+use rayon::prelude::*;
 
 use super::{MethodStability, StabilityReport, Sweep, r_abs};
+use crate::output::{Kind, Writer};
 use crate::plot::{
-    Axis, BLACK_RGB, Figure, Fill, Legend, Page, Rgb, Segments, Series, region, save_page,
+    Axis, BLACK_RGB, Figure, Fill, Legend, Marker, Outline, Page, Rgb, Series, WHITE_RGB,
 };
 use crate::report::{Section, opt};
 use crate::{Config, StudyError};
@@ -15,15 +17,18 @@ const REGION: Rgb = Rgb(31, 119, 180);
 const STAR_OUT: Rgb = Rgb(214, 39, 40);
 const STAR_IN: Rgb = Rgb(44, 160, 44);
 
-/// Chart window (x range, y range) around a method's stability region.
-fn window(ms: &MethodStability) -> ((f64, f64), (f64, f64)) {
-    match ms.real_axis_left {
-        Some(l) => {
-            let r = l.abs().max(ms.imag_axis_limit.unwrap_or(0.0)).max(1.0);
-            ((-1.3 * r, 0.7 * r), (-1.15 * r, 1.15 * r))
-        }
-        None => ((-4.0, 4.0), (-4.0, 4.0)),
-    }
+/// Panel title: the id, and the methods sharing its R(z).
+fn titled(ms: &MethodStability, what: &str) -> String {
+    format!("{}: {what}", ms.id)
+}
+
+fn same_note(ms: &MethodStability) -> Option<String> {
+    (!ms.same_r_as.is_empty()).then(|| {
+        format!(
+            "same R(z) as {} (identical region)",
+            ms.same_r_as.join(", ")
+        )
+    })
 }
 
 fn region_figure(
@@ -35,40 +40,43 @@ fn region_figure(
     let m = cat.build(&ms.id, 1)?;
     let (xr, yr) = win;
     let mut fig = Figure::new(
-        format!("{}: |R(z)| ≤ 1", ms.id),
+        titled(ms, "|R(z)| ≤ 1"),
         Axis::lin("Re z = Re λΔt", xr.0, xr.1),
         Axis::lin("Im z = Im λΔt", yr.0, yr.1),
     );
     let level = |x: f64, y: f64| r_abs(&m, Complex64::new(x, y)).map_or(f64::INFINITY, |a| a - 1.0);
-    let (rects, segs) = region(xr, yr, n, level);
+    let paths = crate::contour::region(xr, yr, n, level);
     fig.fills.push(Fill {
-        label: "stable |R| ≤ 1".into(),
-        color: REGION,
-        alpha: 0.35,
-        rects,
+        label: String::new(),
+        color: REGION.tint(0.35),
+        hole: WHITE_RGB,
+        loops: paths.loops,
     });
-    fig.outlines.push(Segments {
+    fig.outlines.push(Outline {
         color: REGION,
-        segs,
+        paths: paths.outline,
     });
-    let axes = [
-        Series::line("", BLACK_RGB, vec![(xr.0, 0.0), (xr.1, 0.0)]),
-        Series::line("", BLACK_RGB, vec![(0.0, yr.0), (0.0, yr.1)]),
-    ];
-    fig.series.extend(axes);
+    fig.series
+        .push(Series::line("", BLACK_RGB, vec![(xr.0, 0.0), (xr.1, 0.0)]));
+    fig.series
+        .push(Series::line("", BLACK_RGB, vec![(0.0, yr.0), (0.0, yr.1)]));
     if let Some(l) = ms.real_axis_left_stepped {
-        let mut s = Series::line("boundary by stepping", Rgb(214, 39, 40), vec![(l, 0.0)]);
-        s.marker = crate::plot::Marker::Triangle;
+        let mut s = Series::line("", Rgb(214, 39, 40), vec![(l, 0.0)]);
+        s.marker = Marker::Triangle;
         s.line = false;
         fig.series.push(s);
     }
-    fig.legend = Legend::UpperLeft;
+    fig.legend = Legend::Hidden;
     fig.notes.push(format!(
-        "real axis {} (stepped {}), imag axis {}",
+        "real axis {} (▲ stepped {}), imag axis {}",
         opt(ms.real_axis_left, 4),
         opt(ms.real_axis_left_stepped, 4),
-        opt(ms.imag_axis_limit, 4)
+        match ms.imag_axis_limit {
+            Some(v) => format!("{v:.4}"),
+            None => "unbounded".into(),
+        }
     ));
+    fig.notes.extend(same_note(ms));
     Ok(fig)
 }
 
@@ -81,38 +89,43 @@ fn order_star_figure(
     let m = cat.build(&ms.id, 1)?;
     let (xr, yr) = win;
     let mut fig = Figure::new(
-        format!("{}: order star", ms.id),
+        titled(ms, "order star"),
         Axis::lin("Re z", xr.0, xr.1),
         Axis::lin("Im z", yr.0, yr.1),
     );
-    // |R(z)| / |e^z| − 1 without overflowing e^z for large Re z.
-    let ratio = |x: f64, y: f64| {
-        r_abs(&m, Complex64::new(x, y)).map_or(f64::INFINITY, |a| {
+    // |R(z)|/|e^z| − 1 without overflowing e^z for large Re z; the set
+    // painted is |R| > |e^z| (level ≤ 0).
+    let level = |x: f64, y: f64| {
+        r_abs(&m, Complex64::new(x, y)).map_or(-1.0, |a| {
             if a == 0.0 {
-                -1.0
+                1.0
             } else {
-                (a.ln() - x).exp() - 1.0
+                1.0 - (a.ln() - x).exp()
             }
         })
     };
-    let (out_rects, segs) = region(xr, yr, n, |x, y| -ratio(x, y));
-    let (in_rects, _) = region(xr, yr, n, ratio);
+    let paths = crate::contour::region(xr, yr, n, level);
+    let window = vec![(xr.0, yr.0), (xr.1, yr.0), (xr.1, yr.1), (xr.0, yr.1)];
     fig.fills.push(Fill {
-        label: "|R(z)| > |e^z|".into(),
-        color: STAR_OUT,
-        alpha: 0.35,
-        rects: out_rects,
+        label: String::new(),
+        color: STAR_IN.tint(0.3),
+        hole: WHITE_RGB,
+        loops: vec![(0, window)],
     });
     fig.fills.push(Fill {
-        label: "|R(z)| < |e^z|".into(),
-        color: STAR_IN,
-        alpha: 0.25,
-        rects: in_rects,
+        label: String::new(),
+        color: STAR_OUT.tint(0.4),
+        hole: STAR_IN.tint(0.3),
+        loops: paths.loops,
     });
-    fig.outlines.push(Segments {
+    fig.outlines.push(Outline {
         color: BLACK_RGB,
-        segs,
+        paths: paths.outline,
     });
+    fig.legend = Legend::Hidden;
+    fig.notes
+        .push("red: |R(z)| > |e^z|; green: |R(z)| < |e^z|".into());
+    fig.notes.extend(same_note(ms));
     Ok(fig)
 }
 
@@ -131,57 +144,36 @@ fn sx(sw: &Sweep, dt: f64) -> f64 {
     if l == 0.0 { dt } else { dt * l }
 }
 
-fn growth_axis() -> Axis {
-    Axis::log("growth per step |yₙ₊₁|/|yₙ|", 1e-4, 1e4)
-}
-
-fn method_sweep_figure(id: &str, sweeps: &[&Sweep]) -> Figure {
-    let mut fig = Figure::new(
-        format!("{id}: growth factor vs Δt|λ|"),
-        Axis::log("Δt·|λ|  (Δt for λ = 0)", 1e-2, 1e3),
-        growth_axis(),
-    );
-    for (i, sw) in sweeps.iter().enumerate() {
-        let (color, marker) = crate::plot::style_for(i);
-        let mut meas =
-            Series::indexed(i, sweep_label(&sw.case, sw.lambda_re, sw.lambda_im), vec![]);
-        meas.color = color;
-        meas.marker = marker;
-        meas.line = false;
-        let mut theory = Series::line("", color, vec![]);
-        let mut exact = Series::line("", color, vec![]).dashed();
-        for p in &sw.points {
-            let x = sx(sw, p.dt);
-            match p.growth {
-                Some(g) => meas.points.push((x, g)),
-                None => meas.failed.push(x),
-            }
-            if let Some(r) = p.r_abs {
-                theory.points.push((x, r));
-            }
-            exact.points.push((x, p.exact));
+/// The families present, in catalog order.
+fn families(r: &StabilityReport) -> Vec<String> {
+    let mut f: Vec<String> = Vec::new();
+    for m in &r.methods {
+        if !f.contains(&m.family) {
+            f.push(m.family.clone());
         }
-        fig.series.extend([theory, exact, meas]);
     }
-    fig.legend = Legend::UpperLeft;
-    fig.notes
-        .push("markers: stepped; solid: |R(z)|; dashed: exact |e^z|".into());
-    fig
+    f
 }
 
-fn case_overview_figure(case: &str, sweeps: &[&Sweep]) -> Figure {
+fn case_family_figure(
+    case: &str,
+    family: &str,
+    sweeps: &[&Sweep],
+    adaptive: &dyn Fn(&str) -> bool,
+) -> Figure {
     let first = sweeps[0];
     let mut fig = Figure::new(
         format!(
-            "Δt sweep, {}",
-            sweep_label(case, first.lambda_re, first.lambda_im)
+            "{}: {} methods",
+            sweep_label(case, first.lambda_re, first.lambda_im),
+            family.to_lowercase()
         ),
         Axis::log(
             "Δt·|λ|  (Δt for λ = 0)",
             sx(first, first.points[0].dt).max(1e-3),
             1e3,
         ),
-        growth_axis(),
+        Axis::log("growth per step |yₙ₊₁|/|yₙ|", 1e-4, 1e4),
     );
     let exact: Vec<(f64, f64)> = first
         .points
@@ -191,16 +183,16 @@ fn case_overview_figure(case: &str, sweeps: &[&Sweep]) -> Figure {
     fig.series
         .push(Series::line("exact |e^z|", BLACK_RGB, exact).dashed());
     for (i, sw) in sweeps.iter().enumerate() {
-        let mut s = Series::indexed(i, sw.method.clone(), vec![]);
+        let _ = adaptive;
+        let mut s = Series::method(i, false, sw.method.clone());
         for p in &sw.points {
             match p.growth {
                 Some(g) => s.points.push((sx(sw, p.dt), g)),
-                None => s.failed.push(sx(sw, p.dt)),
+                None => s.fail(sx(sw, p.dt)),
             }
         }
         fig.series.push(s);
     }
-    fig.legend = Legend::UpperLeft;
     fig
 }
 
@@ -227,7 +219,7 @@ fn fe_figures(r: &StabilityReport) -> Vec<Figure> {
                 .push(Series::line("exact e^(−t)", BLACK_RGB, fine).dashed());
             fig.series.push(Series::indexed(
                 0,
-                format!("forward Euler, yⁿ = (1 − {})ⁿ", run.dt),
+                format!("yⁿ = (1 − {})ⁿ", run.dt),
                 run.t.iter().copied().zip(run.y.iter().copied()).collect(),
             ));
             fig
@@ -235,25 +227,23 @@ fn fe_figures(r: &StabilityReport) -> Vec<Figure> {
         .collect()
 }
 
-/// Write figures, `stability.json` and the README section.
-pub fn write(r: &StabilityReport, cfg: &Config) -> Result<Section, StudyError> {
-    let dir = cfg.out.join("stability");
-    std::fs::create_dir_all(&dir)?;
-    std::fs::write(
-        cfg.out.join("stability.json"),
-        serde_json::to_string_pretty(r)?,
-    )?;
-    // Grid cells per axis: fine enough for smooth outlines, coarse enough
-    // to keep the SVGs (row strips of rectangles) small.
-    let n = if cfg.quick { 60 } else { 200 };
-    let n_overview = if cfg.quick { 60 } else { 140 };
+/// Write figures, `stability.json`, `stability/sweeps.json` and the README
+/// section.
+pub fn write(
+    r: &StabilityReport,
+    cfg: &Config,
+    w: &mut Writer,
+) -> Result<Vec<Section>, StudyError> {
+    w.json("stability.json", Kind::Report, r)?;
+    // Grid cells per axis of the contour tracer (paths, so resolution
+    // costs no file size beyond the outline's points).
+    let n = if cfg.quick { 60 } else { 240 };
     let cat = &cfg.catalog;
     let with_r: Vec<&MethodStability> = r
         .methods
         .iter()
         .filter(|m| m.has_stability_function)
         .collect();
-
     // Overview: one shared window around every bounded region.
     let big = with_r
         .iter()
@@ -263,72 +253,83 @@ pub fn write(r: &StabilityReport, cfg: &Config) -> Result<Section, StudyError> {
         })
         .fold(3.0, f64::max);
     let shared = ((-1.3 * big, 0.7 * big), (-1.15 * big, 1.15 * big));
-    let pb = crate::progress::bar(cfg.progress, with_r.len() * 2 + 3, "stability plots");
-    let mut regions = Vec::new();
-    let mut stars = Vec::new();
-    for m in &with_r {
-        regions.push(region_figure(cat, m, shared, n_overview)?);
-        stars.push(order_star_figure(
-            cat,
-            m,
-            ((-5.0, 5.0), (-5.0, 5.0)),
-            n_overview,
-        )?);
-    }
-    let cols = 3.min(regions.len().max(1));
+    let figs = with_r
+        .par_iter()
+        .map(|m| {
+            Ok((
+                region_figure(cat, m, shared, n)?,
+                order_star_figure(cat, m, ((-5.0, 5.0), (-5.0, 5.0)), n)?,
+            ))
+        })
+        .collect::<Result<Vec<_>, StudyError>>()?;
+    let (regions, stars): (Vec<Figure>, Vec<Figure>) = figs.into_iter().unzip();
+    let cols = 4.min(regions.len().max(1));
     if !regions.is_empty() {
-        save_page(
-            &Page::grid(regions, cols, (520, 480)),
-            &dir,
+        w.page(
+            &Page::grid(regions, cols, (430, 430)),
+            "stability",
             "regions_overview",
         )?;
-        save_page(
-            &Page::grid(stars, cols, (520, 480)),
-            &dir,
+        w.page(
+            &Page::grid(stars, cols, (430, 430)),
+            "stability",
             "order_stars_overview",
         )?;
     }
-    pb.inc(2);
-    for m in &r.methods {
-        let mut panels = Vec::new();
-        if m.has_stability_function {
-            let w = window(m);
-            panels.push(region_figure(cat, m, w, n)?);
-            panels.push(order_star_figure(cat, m, ((-5.0, 5.0), (-5.0, 5.0)), n)?);
-        }
-        let sws: Vec<&Sweep> = r.sweeps.iter().filter(|s| s.method == m.id).collect();
-        if !sws.is_empty() {
-            panels.push(method_sweep_figure(&m.id, &sws));
-        }
-        let cols = panels.len();
-        save_page(&Page::grid(panels, cols, (560, 520)), &dir, &m.id)?;
-        pb.inc(2);
-    }
-    let mut case_figs = Vec::new();
+    let fams = families(r);
+    let adaptive = |id: &str| cat.is_adaptive(id);
+    let mut case_pages = Vec::new();
     for (case, ..) in super::cases() {
-        let sws: Vec<&Sweep> = r.sweeps.iter().filter(|s| s.case == case).collect();
-        if !sws.is_empty() {
-            case_figs.push(case_overview_figure(case, &sws));
+        let mut panels = Vec::new();
+        for fam in &fams {
+            let sws: Vec<&Sweep> = r
+                .sweeps
+                .iter()
+                .filter(|s| {
+                    s.case == case
+                        && r.methods
+                            .iter()
+                            .any(|m| m.id == s.method && &m.family == fam)
+                })
+                .collect();
+            if !sws.is_empty() {
+                panels.push(case_family_figure(case, fam, &sws, &adaptive));
+            }
+        }
+        if !panels.is_empty() {
+            let stem = format!("sweeps_{case}");
+            let cols = panels.len().min(3);
+            w.page(&Page::grid(panels, cols, (760, 500)), "stability", &stem)?;
+            case_pages.push((case, stem));
         }
     }
-    save_page(
-        &Page::grid(case_figs, 2, (720, 560)),
-        &dir,
-        "sweeps_overview",
-    )?;
     let fe = fe_figures(r);
     if !fe.is_empty() {
-        save_page(
-            &Page::grid(fe, 2, (680, 480)),
-            &dir,
+        w.page(
+            &Page::grid(fe, 2, (860, 480)),
+            "stability",
             "forward_euler_example",
         )?;
     }
-    pb.finish_and_clear();
-    Ok(section(r))
+    Ok(vec![section(r, &case_pages)])
 }
 
-fn section(r: &StabilityReport) -> Section {
+fn dt_cell(s: Option<&Sweep>) -> String {
+    let Some(s) = s else { return "—".into() };
+    let exact = match s.dt_max_kind.as_str() {
+        "limit" => format!("{:.6}", s.dt_max_exact.unwrap_or(f64::NAN)),
+        "every_dt" => "every Δt".into(),
+        "no_dt" => "no Δt > 0".into(),
+        _ => "n/a".into(),
+    };
+    let stepped = match s.first_unstable_dt {
+        Some(d) => format!("{d:.5}"),
+        None => "none swept".into(),
+    };
+    format!("{exact} | {stepped}")
+}
+
+fn section(r: &StabilityReport, case_pages: &[(&str, String)]) -> Section {
     let mut b = String::new();
     let _ = writeln!(
         b,
@@ -338,38 +339,69 @@ fn section(r: &StabilityReport) -> Section {
          R(z) = 1 + z bᵀ(I − zA)⁻¹𝟙,\n\n\
          so forward Euler has R(z) = 1 + z (|1 + Δtλ| < 1 ⇔ −2 < Δtλ < 0, slide *Forward \
          Euler: Stability*) and backward Euler R(z) = 1/(1 − z) (slide *Backward Euler: \
-         Stability*). The stability region is {{z : |R(z)| ≤ 1}}. {}\n",
+         Stability*). The stability region is {{z : |R(z)| ≤ 1}}. {} For an explicit method R is \
+         a polynomial, evaluated by forward substitution (the operations of one step on \
+         y' = λy), so even |R(−10⁸)| is exact to rounding.\n",
         r.method_note
     );
     let _ = writeln!(
         b,
-        "| method | order | implicit | real-axis boundary from R(z) | measured by stepping | \
-         imaginary-axis limit | A-stable | L-stable | abs R(−10⁸) |\n|---|---|---|---|---|---|---|---|---|"
+        "| method | family | order | implicit | real-axis boundary from R(z) | measured by stepping | \
+         imaginary-axis limit | A-stable | L-stable | lim abs R(−∞) | abs R(−10⁸) | same R(z) as |\n\
+         |---|---|---|---|---|---|---|---|---|---|---|---|"
     );
     for m in &r.methods {
         let claim = |meas: bool, c: Option<bool>| match c {
             Some(c) if c != meas => format!("{meas} (claimed {c}!)"),
             _ => meas.to_string(),
         };
+        let none_bound = |v: Option<f64>| match v {
+            Some(x) => format!("{x:.6}"),
+            None if m.has_stability_function => "none (unbounded)".into(),
+            None => "n/a".into(),
+        };
         let _ = writeln!(
             b,
-            "| `{}` | {} | {} | {} | {} | {} | {} | {} | {} |",
+            "| `{}` | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
             m.id,
+            m.family.to_lowercase(),
             m.order,
             m.implicit,
-            opt(m.real_axis_left, 6),
-            opt(m.real_axis_left_stepped, 6),
-            opt(m.imag_axis_limit, 6),
+            none_bound(m.real_axis_left),
+            none_bound(m.real_axis_left_stepped),
+            none_bound(m.imag_axis_limit),
             claim(m.a_stable, m.a_stable_claimed),
             claim(m.l_stable, m.l_stable_claimed),
-            m.r_at_infinity.map_or("—".into(), |v| format!("{v:.2e}")),
+            match (m.r_at_infinity, m.has_stability_function) {
+                (Some(v), _) => format!("{v:.3}"),
+                (None, true) => "∞".into(),
+                (None, false) => "n/a".into(),
+            },
+            m.abs_r_at_minus_1e8
+                .map_or("n/a".into(), |v| format!("{v:.4e}")),
+            if m.same_r_as.is_empty() {
+                "—".to_string()
+            } else {
+                m.same_r_as
+                    .iter()
+                    .map(|s| format!("`{s}`"))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            }
         );
     }
     let _ = writeln!(
         b,
-        "\nTheory to compare with: forward Euler −2 and imaginary limit 0; SSP RK2 (Heun) −2; \
-         SSP RK3 −2.5127 and √3 ≈ 1.7321; RK4 −2.7853 and 2√2 ≈ 2.8284; A-stable methods \
-         have no boundary (—). \"—\" means no boundary down to −10⁶.\n"
+        "\nTwo columns describe R at large negative z and mean different things: **lim abs R(−∞)** \
+         (`r_at_infinity`) is the limit of |R(x)| as x → −∞ — 0 for an L-stable method (stiff \
+         components are annihilated), 1 for the trapezoidal rule and implicit midpoint (they \
+         survive with alternating sign, R → −1), ∞ for every explicit method (R is a polynomial); \
+         **abs R(−10⁸)** (`abs_r_at_minus_1e8`) is the value at one very stiff point, z = −10⁸: \
+         the per-step factor an explicit method applies there (DOPRI5: Σ_(k≤5) zᵏ/k! + z⁶/600 = \
+         1.67·10⁴⁵). Theory to compare with: forward Euler −2 and imaginary limit 0; SSP RK2 \
+         (Heun) −2; SSP RK3 −2.5127 and √3 ≈ 1.7321; RK4 −2.7853 and 2√2 ≈ 2.8284. \"none \
+         (unbounded)\": no boundary down to −10⁶ (A-stable methods). Methods with the same R(z) \
+         behave identically on every linear problem; their curves coincide in the figures below.\n"
     );
     if !r.forward_euler_example.is_empty() {
         let _ = writeln!(
@@ -390,11 +422,11 @@ fn section(r: &StabilityReport) -> Section {
     let _ = writeln!(
         b,
         "### Stability regions and order stars\n\n![regions](stability/regions_overview.png)\n\n\
-         Filled: {{|R(z)| ≤ 1}} on one shared window; the red triangle is the real-axis boundary \
-         found by stepping, which sits on the outline computed from R(z). **Take away:** \
-         explicit regions are bounded (higher order buys a somewhat larger region, never an \
-         unbounded one), so Δt ≤ |boundary|/|λ|; A-stable implicit methods contain the whole \
-         left half-plane.\n\n![order stars](stability/order_stars_overview.png)\n\n\
+         Filled: {{|R(z)| ≤ 1}} on one shared window, drawn as contour paths of |R| = 1; the red \
+         triangle is the real-axis boundary found by stepping, which sits on the outline computed \
+         from R(z). **Take away:** explicit regions are bounded (higher order buys a somewhat \
+         larger region, never an unbounded one), so Δt ≤ |boundary|/|λ|; A-stable implicit \
+         methods contain the whole left half-plane.\n\n![order stars](stability/order_stars_overview.png)\n\n\
          Order stars: red where |R(z)| > |e^z|, green where |R(z)| < |e^z|. Near the origin \
          a method of order p shows p + 1 red and p + 1 green sectors alternating, because \
          R(z) − e^z = O(z^(p+1)). **Take away:** on the imaginary axis |e^z| = 1, so a method is \
@@ -404,12 +436,26 @@ fn section(r: &StabilityReport) -> Section {
     );
     let _ = writeln!(
         b,
-        "### Δt sweeps: where each method fails\n\n![sweeps](stability/sweeps_overview.png)\n\n\
+        "### Δt sweeps: where each method fails\n\n\
          Per-step growth |yₙ₊₁|/|yₙ| measured by stepping, against Δt|λ|, for a stiff \
          (λ = −1000), an oscillatory (λ = 10i), a growing (λ = 1, ill posed) and a zero \
-         (λ = 0, mildly ill posed) eigenvalue; the dashed line is the exact factor |e^z|. \
-         Crosses on the top edge are runs that failed (non-finite state, singular Newton \
-         matrix) or left the scale. **Take away:** on the stiff case explicit methods jump \
+         (λ = 0, mildly ill posed) eigenvalue, one panel per family; the dashed line is the \
+         exact factor |e^z|. Crosses on the top edge are runs that failed (non-finite state, \
+         singular Newton matrix) or left the scale; methods with the same R(z) give the same \
+         growth and are named in a note under the panel.\n"
+    );
+    for (case, stem) in case_pages {
+        let _ = writeln!(b, "![sweeps {case}](stability/{stem}.png)\n");
+    }
+    let worst = r
+        .sweeps
+        .iter()
+        .filter_map(|s| s.max_dev_from_r)
+        .fold(0.0, f64::max);
+    let _ = writeln!(
+        b,
+        "The stepped growth agrees with |R(z)| to {worst:.1e} (largest relative difference over \
+         every point of every sweep). **Take away:** on the stiff case explicit methods jump \
          above 1 at their real-axis boundary while implicit ones stay below; on the \
          oscillatory case only methods with an imaginary-axis interval (or A-stability) \
          keep |growth| ≤ 1; on λ > 0 every method *under*-predicts growth for large Δt and \
@@ -419,30 +465,29 @@ fn section(r: &StabilityReport) -> Section {
     );
     let _ = writeln!(
         b,
-        "First swept Δt at which each method grows though the exact solution does not:\n"
+        "Largest stable Δt per method: exact (the boundary of {{|R| ≤ 1}} along λ's ray, \
+         bisected on R to 10⁻¹², divided by |λ|) beside the first swept Δt that grew (the sweep's \
+         grid is {} points per decade, so the stepped value lies up to one grid step past the \
+         exact one):\n",
+        r.sweeps
+            .first()
+            .map_or(0, |s| ((s.points.len() as f64 - 1.0) / 5.0).round()
+                as usize)
     );
     let _ = writeln!(
         b,
-        "| method | stiff λ = −1000 | oscillatory λ = 10i |\n|---|---|---|"
-    );
-    let mut ids: Vec<&str> = r.methods.iter().map(|m| m.id.as_str()).collect();
-    ids.dedup();
-    for id in ids {
-        let f = |case: &str| {
-            r.sweeps
-                .iter()
-                .find(|s| s.method == id && s.case == case)
-                .map_or("—".into(), |s| opt(s.first_unstable_dt, 5))
-        };
-        let _ = writeln!(b, "| `{id}` | {} | {} |", f("stiff"), f("oscillatory"));
-    }
-    let _ = writeln!(
-        b,
-        "\nPer method (region, order star and sweep side by side):\n"
+        "| method | stiff λ = −1000: exact Δt_max | first unstable swept Δt | oscillatory λ = 10i: exact Δt_max | first unstable swept Δt |\n|---|---|---|---|---|"
     );
     for m in &r.methods {
-        let _ = writeln!(b, "- [`{0}`](stability/{0}.png)", m.id);
+        let f = |case: &str| dt_cell(r.sweeps.iter().find(|s| s.method == m.id && s.case == case));
+        let _ = writeln!(b, "| `{}` | {} | {} |", m.id, f("stiff"), f("oscillatory"));
     }
+    let _ = writeln!(
+        b,
+        "\n\"every Δt\": no boundary along the ray up to |z| = 10⁶ (the method is stable for any \
+         step on this λ); \"no Δt > 0\": unstable for every step (forward Euler and SSP RK2 on a \
+         purely imaginary λ); \"none swept\": no swept Δt grew."
+    );
     Section {
         title: "Stability".into(),
         body: b,
