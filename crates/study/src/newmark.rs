@@ -877,7 +877,9 @@ pub fn write(r: &NewmarkReport, cfg: &Config, w: &mut Writer) -> Result<Vec<Sect
     let _ = writeln!(
         b,
         "\nIn the measured columns \"∞ (stable)\" means no instability up to Ω = 10³ and \"0 \
-         (unstable)\" unstable at the smallest Ω sampled. Stepping cannot see an instability \
+         (unstable)\" unstable at the smallest Ω sampled; in the order columns \"—\" means fewer \
+         than five errors in the fit window (the constant-acceleration equations grow on the \
+         undamped spring, so their errors never get that small). Stepping cannot see an instability \
          slower than its detection threshold: the constant-acceleration equations have \
          det A = 1 + Ω²/2, so the norm grows by (1 + Ω²/2)^(N/4) between the second and the last \
          quarter of N steps, which exceeds 2 only for Ω > √(8 ln 2 / N) ≈ {:.4} at N = {}: that, \

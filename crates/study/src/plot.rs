@@ -453,10 +453,15 @@ impl Figure {
                 for &j in &group {
                     seen[j] = true;
                 }
-                let names: Vec<&str> = group
+                let mut names: Vec<&str> = group
                     .iter()
                     .map(|&j| short_label(&labelled[j].label))
                     .collect();
+                // Series of one method (e.g. "m: mean", "m: worst step")
+                // are named in full.
+                if names.windows(2).any(|w| w[0] == w[1]) {
+                    names = group.iter().map(|&j| labelled[j].label.as_str()).collect();
+                }
                 notes.push(format!(
                     "{} coincide (drawn over each other)",
                     names.join(" = ")

@@ -781,18 +781,13 @@ fn figure(problem: &str, family: &str, runs: &[&Run], m: Measure, by_time: bool)
     };
     let mut fig = Figure::new(
         format!(
-            "{problem}, {}: {} vs {}",
+            "{problem}: {}, {} error",
             family.to_lowercase(),
             if m == Measure::Final {
-                "final error"
+                "final"
             } else {
-                "trajectory error"
+                "trajectory"
             },
-            if by_time {
-                "wall time"
-            } else {
-                "RHS evaluations"
-            }
         ),
         Axis::log_fit(
             if by_time {
@@ -973,7 +968,7 @@ pub fn write(
             .collect();
         let _ = writeln!(
             b,
-            "### {name}{}\n\n![{name}](work_precision/{name}.png)\n\n{failed} of {total} runs failed. {}{}\n",
+            "### {name}{}\n\n![{name}](work_precision/{name}.png)\n\n{failed} of {total} sweep points failed. {}{}\n",
             if stiff { " (stiff)" } else { "" },
             if ranked.is_empty() {
                 "No run reached a final error of 10⁻⁶. ".to_string()

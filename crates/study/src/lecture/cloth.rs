@@ -21,9 +21,6 @@ use crate::StudyError;
 use ode::mechanical::{ImplicitOptions, MechanicalSystem};
 use particles::Scene;
 
-/// A run blows up above this particle speed (m/s).
-pub const MAX_SPEED: f64 = 100.0;
-
 /// The matrix of an implicit solve, checked.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct SpdCheck {
@@ -64,7 +61,8 @@ pub struct ClothRun {
     pub cg_per_solve: Option<f64>,
     /// Newton iterations per step.
     pub newton_per_step: f64,
-    /// (t, largest particle speed).
+    /// (t, largest particle speed); empty in `lecture.json`, plotted in
+    /// `lecture/cloth.json`.
     pub max_speed: Vec<(f64, f64)>,
     /// SPD checks of the solve matrix (implicit runs).
     pub spd: Vec<SpdCheck>,
@@ -90,6 +88,8 @@ pub struct ClothStudy {
     pub cg_rel_tol: f64,
     /// Simulated time of each run (s).
     pub t_end: f64,
+    /// The blow-up threshold 2|g|·t_end (m/s).
+    pub max_speed: f64,
     /// The runs.
     pub runs: Vec<ClothRun>,
 }
@@ -254,6 +254,12 @@ pub fn study(cfg: &crate::Config) -> Result<ClothStudy, StudyError> {
     // The scene's own duration: a barely unstable mode needs hundreds of
     // steps to grow from rounding to a blow-up.
     let t_end = if cfg.quick { 0.1 } else { scene.spec.t_end };
+    let g = scene
+        .spec
+        .forces
+        .gravity
+        .map_or(9.81, |g| (g[0] * g[0] + g[1] * g[1] + g[2] * g[2]).sqrt());
+    let max_speed = 2.0 * g * t_end;
     let mech = &cfg.mechanical;
     let lecture_critical_omega = match mech.iter().find(|e| e.id == "lecture_newmark") {
         Some(e) => {
@@ -306,9 +312,9 @@ pub fn study(cfg: &crate::Config) -> Result<ClothStudy, StudyError> {
                     .map(|c| (c[0] * c[0] + c[1] * c[1] + c[2] * c[2]).sqrt())
                     .fold(0.0, f64::max);
                 speeds.push((sim.t(), vmax));
-                if !vmax.is_finite() || vmax > MAX_SPEED {
+                if !vmax.is_finite() || vmax > max_speed {
                     failure = Some(format!(
-                        "a particle exceeded {MAX_SPEED} m/s at t = {:.3} s",
+                        "a particle exceeded {max_speed:.1} m/s at t = {:.3} s",
                         sim.t()
                     ));
                     break;
@@ -354,6 +360,7 @@ pub fn study(cfg: &crate::Config) -> Result<ClothStudy, StudyError> {
         lecture_critical_omega,
         cg_rel_tol: ImplicitOptions::default().cg_rel_tol,
         t_end,
+        max_speed,
         runs,
     })
 }

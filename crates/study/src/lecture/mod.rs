@@ -314,9 +314,10 @@ fn ssp_takeaway(d: &ssp::SspDemo) -> String {
     };
     if !bad.is_empty() {
         t.push_str(&format!(
-            " {} — same order, and for the second-order one the same R(z) as SSP RK2 — grow the \
-             total variation and go negative on the same problem at the same Δt: linear stability \
-             is not enough once the spatial operator is nonlinear (the limiter, the flux).",
+            " The non-SSP {} (of the same orders; Gottlieb & Shu's method has the same R(z) as \
+             SSP RK2) increased the total variation or lost positivity on the same problem at the \
+             same Δt: linear stability is not enough once the spatial operator is nonlinear (the \
+             limiter, the flux).",
             bad.join(", ")
         ));
     }
@@ -514,9 +515,36 @@ fn newton_section(n: &newton::NewtonStudy, w: &mut Writer) -> Result<Section, St
     }
     // Data-driven take-away.
     let mut ratio: f64 = 0.0;
-    let mut newton_failed = Vec::new();
+    let mut newton_failed: Vec<String> = Vec::new();
     let mut lin_failed = Vec::new();
     for pr in &n.problems {
+        for mode in ["full", "modified"] {
+            let bad: Vec<&newton::NewtonPoint> = pr
+                .points
+                .iter()
+                .filter(|p| p.mode == mode && p.failure.is_some())
+                .collect();
+            if !bad.is_empty() {
+                let lo = bad.iter().map(|p| p.dt).fold(f64::INFINITY, f64::min);
+                let hi = bad.iter().map(|p| p.dt).fold(0.0, f64::max);
+                let capped = bad
+                    .iter()
+                    .filter(|p| {
+                        p.failure
+                            .as_ref()
+                            .is_some_and(|f| f.contains("did not converge"))
+                    })
+                    .count();
+                newton_failed.push(format!(
+                    "{} ({mode}) at {} of the steps from Δt = {lo:.4} to {hi:.4} ({} by the \
+                     iteration cap, {} diverging)",
+                    pr.problem,
+                    bad.len(),
+                    capped,
+                    bad.len() - capped
+                ));
+            }
+        }
         for p in &pr.points {
             if p.mode == "linearized" {
                 if p.failure.is_some() {
@@ -531,8 +559,6 @@ fn newton_section(n: &newton::NewtonStudy, w: &mut Writer) -> Result<Section, St
                 ) {
                     ratio = ratio.max(d / full);
                 }
-            } else if p.failure.is_some() {
-                newton_failed.push(format!("{} ({}) at Δt = {:.3}", pr.problem, p.mode, p.dt));
             }
         }
     }
@@ -548,10 +574,11 @@ fn newton_section(n: &newton::NewtonStudy, w: &mut Writer) -> Result<Section, St
             String::new()
         } else {
             format!(
-                " Newton itself failed at the largest steps — {} — where the iteration started \
-                 from yₙ is too far from the root (an honest failure, reported as an error), while \
-                 the single linearization, which never tests convergence, went through.",
-                newton_failed.join(", ")
+                " Newton itself failed in the first step: {}. The tables give each message: \
+                 some stop at the 12-iteration cap with a residual already near 10⁻¹⁰ that its \
+                 scaled-increment test does not accept. The single linearization, which tests no \
+                 convergence, went through everywhere.",
+                newton_failed.join("; ")
             )
         },
         if lin_failed.is_empty() {
@@ -590,9 +617,9 @@ fn cloth_section(c: &cloth::ClothStudy, w: &mut Writer) -> Result<Section, Study
         }
         f.series.push(
             Series::line(
-                "blow-up threshold",
+                "blow-up threshold 2|g|·t_end",
                 BLACK_RGB,
-                vec![(0.0, cloth::MAX_SPEED), (c.t_end, cloth::MAX_SPEED)],
+                vec![(0.0, c.max_speed), (c.t_end, c.max_speed)],
             )
             .dashed(),
         );
@@ -609,7 +636,8 @@ fn cloth_section(c: &cloth::ClothStudy, w: &mut Writer) -> Result<Section, Study
          Δt < 2/ω_max = {:.5} s (the scene itself uses Δt = {}). The lecture's scheme treats the \
          damping implicitly: its critical Ω at that ζ is {}. Each integrator runs {} s at a Δt \
          between the two limits and at 5 and 10 times central difference's; a run blows up when \
-         a step fails or a particle exceeds {} m/s.\n\n\
+         a step fails or a particle exceeds {:.1} m/s, twice the free-fall speed |g|·t_end \
+         (nothing but gravity drives the cloth).\n\n\
          ![cloth](lecture/cloth.png)\n\n\
          | integrator | Δt / (2/ω_max) | result | steps | linear solves per step | CG iterations per solve | Newton iterations per step |\n|---|---|---|---|---|---|---|",
         c.dof,
@@ -624,7 +652,7 @@ fn cloth_section(c: &cloth::ClothStudy, w: &mut Writer) -> Result<Section, Study
                 o / 2.0
             )),
         c.t_end,
-        cloth::MAX_SPEED
+        c.max_speed
     );
     for r in &c.runs {
         let _ = writeln!(
@@ -680,7 +708,7 @@ fn cloth_section(c: &cloth::ClothStudy, w: &mut Writer) -> Result<Section, Study
         {
             t.push(format!(
                 "At Δt = {m:.2} × 2/ω_max central difference {} and the lecture's scheme {}: \
-                 treating the damping implicitly buys exactly the margin its critical Ω predicts.",
+                 treating the damping implicitly buys the margin its critical Ω predicts.",
                 if cd.survived { "survives" } else { "blows up" },
                 if ln.survived {
                     "runs stably"
@@ -723,24 +751,41 @@ fn cloth_section(c: &cloth::ClothStudy, w: &mut Writer) -> Result<Section, Study
         .filter(|r| r.integrator != "central_difference" && r.integrator != "lecture_newmark")
         .collect();
     if let Some(f) = full.first() {
-        let indefinite = full.iter().flat_map(|r| r.spd.iter()).any(|s| !s.spd);
+        let asym = full
+            .iter()
+            .flat_map(|r| r.spd.iter())
+            .map(|s| s.asymmetry)
+            .fold(0.0, f64::max);
+        let negative = full
+            .iter()
+            .flat_map(|r| r.spd.iter())
+            .any(|s| s.min_eigenvalue <= 0.0);
+        let failures: Vec<String> = full
+            .iter()
+            .filter(|r| !r.survived)
+            .map(|r| format!("{:.2}×", r.multiple))
+            .collect();
         t.push(format!(
             "The fully implicit `{}` (implicit in x and v, unconditionally stable on a linear \
-             spring) {}{}",
+             spring) {} Its Newton matrix M − βΔt²∂F/∂x − γΔt∂F/∂v is symmetric at rest but not \
+             once the cloth moves (asymmetry up to {asym:.1e}: the damping force depends on x \
+             through the spring directions, so ∂F/∂x is not symmetric at non-zero velocity){}.",
             f.integrator,
-            if full.iter().all(|r| r.survived) {
+            if failures.is_empty() {
                 "runs at every Δt tried.".to_string()
             } else {
-                "runs at the large steps until the cloth reaches the sphere; there compressed springs \
-                 give ∂F/∂x positive eigenvalues (their geometric stiffness), its Newton matrix \
-                 M − βΔt²∂F/∂x − γΔt∂F/∂v stops being positive definite and CG, which needs SPD, fails \
-                 — the lecture's \"generally SPD\" is not \"always\"."
-                    .to_string()
+                format!(
+                    "fails at {} once the cloth reaches the sphere: CG, which needs a symmetric \
+                     positive definite matrix, meets pᵀAp < 0 inside a Newton iteration — the \
+                     lecture's \"generally SPD\" is not \"always\".",
+                    failures.join(", ")
+                )
             },
-            if indefinite {
-                " (the smallest eigenvalue at the last state before the failure is negative, table above)"
+            if negative {
+                "; at a checked state its symmetric part is indefinite"
             } else {
-                ""
+                "; its symmetric part stays positive definite at every accepted state checked, so the \
+                 indefinite matrix CG met belongs to a Newton iterate"
             }
         ));
     }

@@ -189,7 +189,8 @@ pub struct SspRun {
     pub negative_cells: usize,
     /// New local extrema at the end.
     pub new_extrema: usize,
-    /// The final profile (cell centre, u).
+    /// The final profile (cell centre, u); empty in `lecture.json`, plotted
+    /// in `lecture/ssp.json`.
     pub profile: Vec<(f64, f64)>,
 }
 
@@ -217,7 +218,8 @@ pub struct SspDemo {
     pub forms: Vec<FormCheck>,
     /// One run per method.
     pub runs: Vec<SspRun>,
-    /// The exact (shifted) profile at t_end.
+    /// The exact solution at t_end (empty in `lecture.json`, plotted in
+    /// `lecture/ssp.json`).
     pub exact: Vec<(f64, f64)>,
 }
 

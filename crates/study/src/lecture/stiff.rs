@@ -164,7 +164,8 @@ pub struct StiffRun {
     pub method: String,
     /// What the lecture says it does (the reason it is in the comparison).
     pub role: String,
-    /// (t, x₁, x₁ − x₂) per step, up to a failure or |x| > 10⁶.
+    /// (t, x₁, x₁ − x₂) per step, up to a failure or |x| > 10⁶ (empty in
+    /// `lecture.json`; plotted in `lecture/stiff.json`).
     pub trajectory: Vec<(f64, f64, f64)>,
     /// Per-step factors: the slow mode's eigenvalue, then the two fast ones
     /// (first-order methods).
@@ -187,7 +188,8 @@ pub struct StiffComparison {
     pub dt: f64,
     /// Eigenvalues (re, im): slow pair (one of), fast two.
     pub eigenvalues: Vec<(f64, f64)>,
-    /// (t, x₁, x₁ − x₂) of the exact solution, finely sampled.
+    /// (t, x₁, x₁ − x₂) of the exact solution, finely sampled (empty in
+    /// `lecture.json`; plotted in `lecture/stiff.json`).
     pub exact: Vec<(f64, f64, f64)>,
     /// One run per method.
     pub runs: Vec<StiffRun>,

@@ -9,6 +9,9 @@
 //!
 //! - collisions: the change of E across every velocity hook the stepper
 //!   calls (the lecture's steps 2 and 5: impulses, friction, projection);
+//!   a hook that removes energy counts as dissipation, one that adds it (a
+//!   moving kinematic body pushing, a particle projected out of a surface)
+//!   as work in;
 //! - drag, wind and spring damping: the power Σᵢ Fᵢ·vᵢ of each force on the
 //!   dynamic particles, integrated by the trapezoidal rule over the steps
 //!   (spring damping is F_springs(x, v) − F_springs(x, 0));
@@ -37,6 +40,8 @@ pub struct Budget {
     pub e_end: f64,
     /// Net energy change at collision hooks (J; negative = dissipated).
     pub collisions: f64,
+    /// The part of it from hooks that added energy (J, ≥ 0).
+    pub collisions_in: f64,
     /// Work of drag (J).
     pub drag: f64,
     /// Work of spring damping (J).
@@ -45,9 +50,10 @@ pub struct Budget {
     pub wind: f64,
     /// Work done by kinematic particles (J).
     pub kinematic: f64,
-    /// Energy removed: −(collisions + drag + damping) (J).
+    /// Energy removed: by the hooks that removed energy, drag and damping (J).
     pub dissipated: f64,
-    /// Energy put in: wind + kinematic (J).
+    /// Energy put in: by the hooks that added energy, wind and kinematic
+    /// particles (J).
     pub work_in: f64,
     /// max over the run of |E(t) + dissipated(t) − work in(t) − E(0)| (J).
     pub max_residual: f64,
@@ -65,6 +71,7 @@ pub struct Budget {
 struct Ledger {
     sys: ParticleSystem<SceneForces>,
     hook: Cell<f64>,
+    hook_in: Cell<f64>,
 }
 
 impl MechanicalSystem for Ledger {
@@ -112,6 +119,9 @@ impl MechanicalSystem for Ledger {
         self.sys.modify_velocity(hook, t, x, v);
         let e1 = self.sys.invariants(t, x, v).total;
         self.hook.set(self.hook.get() + e1 - e0);
+        if e1 > e0 {
+            self.hook_in.set(self.hook_in.get() + e1 - e0);
+        }
     }
 }
 
@@ -173,6 +183,7 @@ pub fn budget(scene: &Scene, t_end: f64) -> Result<Budget, OdeError> {
     let ledger = Ledger {
         sys: scene.system.clone(),
         hook: Cell::new(0.0),
+        hook_in: Cell::new(0.0),
     };
     let dof = ledger.dof();
     let mut x = ledger.sys.particles().x0().to_vec();
@@ -221,8 +232,9 @@ pub fn budget(scene: &Scene, t_end: f64) -> Result<Budget, OdeError> {
         }
         p_prev = p;
         e = energy(&x, &v, t1);
-        dissipated = -(fo.0.hook.get() + acc[0] + acc[1]);
-        work_in = acc[2] + acc[3];
+        let (net, added) = (fo.0.hook.get(), fo.0.hook_in.get());
+        dissipated = -((net - added) + acc[0] + acc[1]);
+        work_in = added + acc[2] + acc[3];
         max_residual = max_residual.max((e + dissipated - work_in - e0).abs());
         if (k + 1) % every == 0 || k + 1 == n_steps {
             samples.push((t1, e, dissipated, work_in));
@@ -234,6 +246,7 @@ pub fn budget(scene: &Scene, t_end: f64) -> Result<Budget, OdeError> {
         e0,
         e_end: e,
         collisions: fo.0.hook.get(),
+        collisions_in: fo.0.hook_in.get(),
         drag: acc[0],
         damping: acc[1],
         wind: acc[2],

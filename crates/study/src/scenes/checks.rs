@@ -171,7 +171,8 @@ pub fn bouncing_ball(scene_dir: &std::path::Path) -> Result<Check, StudyError> {
         title: "Bouncing ball: apex heights".into(),
         formula: format!(
             "apex k = c_R^(2k)(h₀ − r) + r with c_R = {c_r}, h₀ = {h0} m, r = {r} m (compared: \
-             height of the centre above its resting height r)"
+             height of the centre above its resting height r; the radius matters: c_R^(2k)h₀ \
+             alone, as the scene file's description has it, is off by (1 − c_R^(2k))r)"
         ),
         integrator: spec.integrator.clone(),
         dt: spec.dt,

@@ -832,7 +832,9 @@ fn checks_page(r: &ScenesReport) -> Page {
             ya,
         );
         for (i, (label, p)) in c.series.iter().enumerate() {
-            let mut s = Series::method(i, false, label.clone());
+            // Runs with restitution dashed: they lie on top of their c_R = 0
+            // twins when the closed form holds for both.
+            let mut s = Series::method(i, label.contains("c_R = 0.5"), label.clone());
             s.points = p.clone();
             s.marker_every = (p.len() / 10).max(1);
             if log && i == 1 {
@@ -909,7 +911,9 @@ pub fn write(r: &ScenesReport, cfg: &Config, w: &mut Writer) -> Result<Vec<Secti
          collisions (restitution < 1), friction, drag and spring damping remove energy, and \
          kinematic particles on prescribed paths or time-dependent wind add it. The table is \
          therefore an energy *budget*: the energy removed at collision hooks and by drag and \
-         damping (\"dissipated\"), the work of wind and kinematic particles (\"work in\"), and the \
+         damping (\"dissipated\"), the energy added at collision hooks (a moving kinematic body \
+         pushing, a particle projected out of a surface) and the work of wind and kinematic \
+         particles (\"work in\"), and the \
          residual max_t |E(t) + dissipated(t) − work in(t) − E(0)| as a fraction of the energy in \
          play (the largest of |E(0)|, |E(t)|, dissipated, work in) — what is left is the \
          integrator's own energy error. Powers are integrated by the trapezoidal rule over the \
@@ -971,7 +975,7 @@ pub fn write(r: &ScenesReport, cfg: &Config, w: &mut Writer) -> Result<Vec<Secti
     for ch in &r.checks {
         let _ = writeln!(
             c,
-            "### {}{}\n\n{} Integrator `{}`{}. Tolerance: {:e} ({}).\n",
+            "### {}{}\n\n{} Integrator `{}`{}. Tolerance: {:.3e} ({}).\n",
             ch.title,
             if ch.passed { "" } else { " — FAILS" },
             ch.formula,

@@ -466,13 +466,10 @@ fn section(r: &StabilityReport, case_pages: &[(&str, String)]) -> Section {
     let _ = writeln!(
         b,
         "Largest stable Δt per method: exact (the boundary of {{|R| ≤ 1}} along λ's ray, \
-         bisected on R to 10⁻¹², divided by |λ|) beside the first swept Δt that grew (the sweep's \
-         grid is {} points per decade, so the stepped value lies up to one grid step past the \
-         exact one):\n",
-        r.sweeps
-            .first()
-            .map_or(0, |s| ((s.points.len() as f64 - 1.0) / 5.0).round()
-                as usize)
+         bisected on R to 10⁻¹², divided by |λ|) beside the first swept Δt that grew (the sweep \
+         has {} log-spaced steps per case, so the stepped value lies up to one grid step past \
+         the exact one):\n",
+        r.sweeps.first().map_or(0, |s| s.points.len())
     );
     let _ = writeln!(
         b,
