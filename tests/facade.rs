@@ -206,7 +206,7 @@ fn ralston2() -> Tableau {
 fn studies_pick_up_a_registered_tableau() {
     let mut cat = Catalog::standard();
     cat.register_tableau(ralston2()).unwrap();
-    let st = stability::analyze(&cat, &stability::Options::new(true), false).unwrap();
+    let st = stability::analyze(&cat, &stability::Options::new(true)).unwrap();
     let m = st
         .methods
         .iter()
@@ -223,7 +223,7 @@ fn studies_pick_up_a_registered_tableau() {
         assert!(st.methods.iter().any(|m| m.id == id), "{id} missing");
     }
 
-    let cv = convergence::analyze(&cat, &convergence::Options::new(true), false).unwrap();
+    let cv = convergence::analyze(&cat, &convergence::Options::new(true)).unwrap();
     let fits: Vec<f64> = cv
         .runs
         .iter()
@@ -260,19 +260,27 @@ fn studies_pick_up_a_registered_embedded_pair() {
     cat.register_tableau(pair).unwrap();
     let info = cat.info("heun_euler_facade").unwrap();
     assert!(info.adaptive && (info.order, info.embedded_order) == (2, Some(1)));
-    let st = stability::analyze(&cat, &stability::Options::new(true), false).unwrap();
+    let st = stability::analyze(&cat, &stability::Options::new(true)).unwrap();
     let m = &st.methods[0];
     assert!((m.real_axis_left.unwrap() + 2.0).abs() < 1e-6, "{m:?}");
-    let cv = convergence::analyze(&cat, &convergence::Options::new(true), false).unwrap();
+    let cv = convergence::analyze(&cat, &convergence::Options::new(true)).unwrap();
     assert!(
         cv.runs
             .iter()
             .filter(|r| !r.stiff && r.asymptotic)
             .all(|r| (r.fitted_order.unwrap() - 2.0).abs() <= 0.1)
     );
-    let wp = work_precision::analyze(&cat, &work_precision::Options::new(true), false).unwrap();
-    let adaptive: Vec<_> = wp
-        .runs
+    let wp_opts = work_precision::Options::new(true);
+    let mut runs = Vec::new();
+    for (pi, (name, stiff)) in work_precision::PROBLEMS.iter().enumerate() {
+        if !stiff {
+            let r = work_precision::reference(name).unwrap();
+            runs.push(
+                work_precision::run_one(&cat, "heun_euler_facade", pi, &r, &wp_opts).unwrap(),
+            );
+        }
+    }
+    let adaptive: Vec<_> = runs
         .iter()
         .filter(|r| r.method == "heun_euler_facade" && r.mode == "adaptive" && !r.stiff)
         .collect();

@@ -27,7 +27,7 @@ mod wind;
 pub use drag::Drag;
 pub use field::Field;
 pub use gravity::Gravity;
-pub use magnet::Magnets;
+pub use magnet::{MagnetSpec, Magnets};
 pub use pairwise::Pairwise;
 pub use propulsion::Propulsion;
 pub use registry::{BuildCtx, ForceEntry, registry};
