@@ -45,6 +45,7 @@ pub mod output;
 pub mod plot;
 pub mod progress;
 pub mod report;
+pub mod rigid;
 pub mod scenes;
 pub mod schema;
 pub mod stability;
@@ -156,17 +157,20 @@ pub enum Study {
     Scenes,
     /// The lecture's claims: stiff behaviour, SSP forms, Newton, the cloth.
     Lecture,
+    /// Rigid bodies: closed-form checks, the flip, drifts, scenes.
+    Rigid,
 }
 
 impl Study {
     /// Every study, in report order.
-    pub const EACH: [Study; 6] = [
+    pub const EACH: [Study; 7] = [
         Study::Stability,
         Study::Convergence,
         Study::WorkPrecision,
         Study::Newmark,
         Study::Lecture,
         Study::Scenes,
+        Study::Rigid,
     ];
 
     /// Id in file names and the manifest (`work_precision`).
@@ -178,6 +182,7 @@ impl Study {
             Study::Newmark => "newmark",
             Study::Scenes => "scenes",
             Study::Lecture => "lecture",
+            Study::Rigid => "rigid_body",
         }
     }
 
@@ -185,6 +190,7 @@ impl Study {
     pub fn command(self) -> &'static str {
         match self {
             Study::WorkPrecision => "work-precision",
+            Study::Rigid => "rigid",
             s => s.id(),
         }
     }
@@ -196,7 +202,7 @@ impl Study {
                 kind == MethodKind::FirstOrder
             }
             Study::Newmark => kind == MethodKind::Mechanical,
-            Study::Scenes | Study::Lecture => true,
+            Study::Scenes | Study::Lecture | Study::Rigid => true,
         }
     }
 
@@ -219,6 +225,7 @@ impl Study {
             Study::Newmark => sweep::run::<newmark::NewmarkStudy>(cfg, w, src),
             Study::Scenes => sweep::run::<scenes::ScenesStudy>(cfg, w, src),
             Study::Lecture => sweep::run::<lecture::LectureStudy>(cfg, w, src),
+            Study::Rigid => sweep::run::<rigid::RigidStudy>(cfg, w, src),
         }
     }
 }

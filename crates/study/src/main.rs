@@ -44,6 +44,8 @@ enum Command {
     Lecture,
     /// Particle scenes, their formula checks, the stiff-spring limit.
     Scenes,
+    /// Rigid bodies: closed-form checks, the flip, drifts, scenes.
+    Rigid,
     /// List every method: id, family, order, adaptive, implicit, studies.
     List,
     /// Assemble the partial results of `--shard K/N` runs into --out.
@@ -79,6 +81,7 @@ fn run(cli: Cli) -> Result<(), study::StudyError> {
         Command::Newmark => vec![Study::Newmark],
         Command::Lecture => vec![Study::Lecture],
         Command::Scenes => vec![Study::Scenes],
+        Command::Rigid => vec![Study::Rigid],
         Command::List => {
             if let Some(raw) = &cli.methods {
                 let ids = study::methods::parse_list(raw)?;
