@@ -505,6 +505,9 @@ fn reference<P: OdeSystem, const N: usize>(name: &str, p: &P, t1: f64, y0: &[f64
     r
 }
 
+/// One bench group, registered on the shared criterion instance.
+type BenchCase<'a> = Box<dyn Fn(&mut Criterion) + 'a>;
+
 fn benches(c: &mut Criterion) {
     let vdp = VanDerPol::new(1.0);
     let lorenz = Lorenz::standard();
@@ -515,7 +518,7 @@ fn benches(c: &mut Criterion) {
     let orbit = 2.0 * std::f64::consts::PI;
     let mut kep_ref = vec![0.0; 4];
     assert!(kepler.exact(orbit, &mut kep_ref));
-    let cases: Vec<Box<dyn Fn(&mut Criterion)>> = vec![
+    let cases: Vec<BenchCase<'_>> = vec![
         Box::new(|c| {
             let case = Case {
                 name: "van_der_pol",
@@ -644,7 +647,7 @@ fn matched_ratio(a: &[Vec<(f64, f64)>], b: &[(f64, f64)]) -> Option<f64> {
         .fold(f64::NEG_INFINITY, f64::max);
     let lo = lo_a.max(b.first()?.0);
     let hi = hi_a.min(b.last()?.0);
-    if !(hi > lo) {
+    if hi.partial_cmp(&lo) != Some(std::cmp::Ordering::Greater) {
         return None;
     }
     let (mut acc, mut k) = (0.0, 0);

@@ -67,7 +67,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     );
 
     let quick = true;
-    let st = study::stability::analyze(&cat, &study::stability::Options::new(quick), false)?;
+    let st = study::stability::analyze(&cat, &study::stability::Options::new(quick))?;
     println!("\nstability (real-axis boundary from R(z), and found by stepping):");
     for m in &st.methods {
         println!(
@@ -75,7 +75,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             m.id, m.real_axis_left, m.real_axis_left_stepped, m.imag_axis_limit
         );
     }
-    let cv = study::convergence::analyze(&cat, &study::convergence::Options::new(quick), false)?;
+    let cv = study::convergence::analyze(&cat, &study::convergence::Options::new(quick))?;
     println!("\nconvergence (fitted order on the problems with exact solutions):");
     for r in cv.runs.iter().filter(|r| !r.stiff && r.asymptotic) {
         println!(
@@ -86,10 +86,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             r.expected_order
         );
     }
-    let wp =
-        study::work_precision::analyze(&cat, &study::work_precision::Options::new(quick), false)?;
+    let wp = study::work_precision::analyze(&cat, &study::work_precision::Options::new(quick))?;
     println!("\nwork-precision points per method:");
-    for r in &wp.runs {
+    for r in &wp {
         let ok = r.points.iter().filter(|p| p.error.is_some()).count();
         println!(
             "{:<11} {:<16} {:<8} {ok} points",

@@ -88,10 +88,13 @@ fn fused_and_generic_paths_take_the_same_steps() {
 /// through `EmbeddedRk::new`, which knows nothing built in): the same
 /// products summed in the same order, so the same bits, step for step, at
 /// every dimension (fused n ≤ 6 and wide n > 6).
+/// A built-in pair's constructor.
+type Builder = fn(usize) -> EmbeddedRk;
+
 #[test]
 fn builtin_kernels_give_the_bits_of_the_tableau_path() {
     let kepler = Kepler::new(0.5);
-    let cases: [(fn(usize) -> EmbeddedRk, ode::Tableau); 2] = [
+    let cases: [(Builder, ode::Tableau); 2] = [
         (EmbeddedRk::bs3, ode::adaptive::bs3()),
         (EmbeddedRk::dopri5, ode::adaptive::dopri5()),
     ];

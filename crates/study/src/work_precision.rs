@@ -672,6 +672,21 @@ fn jobs(catalog: &Catalog) -> Vec<(usize, String)> {
     v
 }
 
+/// Every (problem, method) run of the study on a catalog, in parallel,
+/// without sharding or timing (tests and library use; errors and work
+/// only, as [`run_one`]).
+pub fn analyze(catalog: &Catalog, opts: &Options) -> Result<Vec<Run>, StudyError> {
+    use rayon::prelude::*;
+    let references = PROBLEMS
+        .par_iter()
+        .map(|(n, _)| reference(n))
+        .collect::<Result<Vec<_>, _>>()?;
+    jobs(catalog)
+        .par_iter()
+        .map(|(pi, id)| run_one(catalog, id, *pi, &references[*pi], opts))
+        .collect()
+}
+
 /// The work-precision study as a sweep over (problem, method).
 pub struct WorkPrecisionStudy;
 

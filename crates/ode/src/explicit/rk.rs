@@ -421,13 +421,13 @@ impl ExplicitRk {
         let c = coef.tableau.c();
         if coef.chain && s >= 2 && n > SMALL {
             let (mut cur, mut next) = (&mut self.stage, &mut self.stage2);
-            for i in 0..s - 1 {
+            for (i, &ci) in c.iter().enumerate().take(s - 1) {
                 let a = dt * coef.rows[i + 1][0].1;
                 let ki = &mut self.k[i * n..(i + 1) * n];
                 if i == 0 {
                     sys.rhs_axpy(t, y, y, a, cur, Some(ki));
                 } else {
-                    sys.rhs_axpy(t + c[i] * dt, cur, y, a, next, Some(ki));
+                    sys.rhs_axpy(t + ci * dt, cur, y, a, next, Some(ki));
                     std::mem::swap(&mut cur, &mut next);
                 }
             }
