@@ -722,3 +722,46 @@ fn stiff_spring_limit_is_predicted_by_the_jacobian_eigenvalues() {
         "{rk4:?}"
     );
 }
+
+/// BDF5 (the catalog's fixed-step `bdf`) has no single R(z): its A(α) from
+/// the boundary locus matches the published angle, stepping the method on
+/// rays of the left half-plane finds the same sector, and the whole
+/// negative real axis is stable both ways. Every formula of the `lmm`
+/// table matches its published angle; BDF7 fails the root condition.
+#[test]
+fn multistep_stability_from_roots_and_by_stepping() {
+    let cat = Catalog::standard();
+    let opts = stability::Options::new(true);
+    for id in ["bdf", "ndf"] {
+        let m = stability::analyze_method(&cat, id, &opts).unwrap();
+        let f = m.multistep.clone().expect("multistep facts");
+        assert_eq!((f.formula.as_str(), f.order), (&*format!("{id}5"), 5));
+        // NDF5 has κ = 0: it is BDF5.
+        assert!((f.alpha_degrees - 51.84).abs() < 0.01, "{f:?}");
+        let stepped = f
+            .alpha_degrees_stepped
+            .expect("a stable sector by stepping");
+        assert!(
+            (stepped - f.alpha_degrees).abs() < 0.5,
+            "{id}: stepped A(α) {stepped}° vs locus {}°",
+            f.alpha_degrees
+        );
+        assert!(f.zero_stable && !m.a_stable && !m.l_stable, "{m:?}");
+        assert!(
+            m.real_axis_left.is_none() && m.real_axis_left_stepped.is_none(),
+            "{m:?}"
+        );
+    }
+    let rows = stability::lmm_rows();
+    assert_eq!(rows.len(), 12);
+    for r in &rows {
+        if let Some(a) = r.alpha_degrees_reference {
+            // BDF angles are published to 0.01°, NDF's as whole degrees.
+            let tol = if r.id == "bdf" { 0.01 } else { 1.0 };
+            assert!((r.alpha_degrees - a).abs() <= tol, "{r:?}");
+            assert!(r.zero_stable, "{r:?}");
+        }
+    }
+    let bdf7 = rows.iter().find(|r| r.id == "bdf" && r.order == 7).unwrap();
+    assert!(!bdf7.zero_stable);
+}

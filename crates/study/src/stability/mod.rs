@@ -121,6 +121,148 @@ pub struct MethodStability {
     pub a_stable_claimed: Option<bool>,
     /// What the method's documentation claims.
     pub l_stable_claimed: Option<bool>,
+    /// For a linear multistep method (no single R(z)): its fixed-step
+    /// formula's facts, from the roots of ρ(ζ) − zσ(ζ) and by stepping.
+    #[serde(default)]
+    pub multistep: Option<MultistepFacts>,
+}
+
+/// Stability of a linear multistep method: its step is a recurrence over
+/// k + 1 values, stable on y' = λy when every root ζ of ρ(ζ) − zσ(ζ) lies
+/// in the unit disk (simple on the circle).
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct MultistepFacts {
+    /// The fixed-step formula (`bdf5`).
+    pub formula: String,
+    /// Its order.
+    pub order: usize,
+    /// A(α) angle (degrees) from the boundary locus
+    /// z(θ) = ρ(e^{iθ})/σ(e^{iθ}).
+    pub alpha_degrees: f64,
+    /// The same angle found by stepping the catalog method on y' = λy along
+    /// rays arg λ = π − φ (bisected in φ; a ray counts as unstable where
+    /// the per-step growth over the last half of the steps exceeds 1).
+    pub alpha_degrees_stepped: Option<f64>,
+    /// The root condition holds at z = 0.
+    pub zero_stable: bool,
+}
+
+/// One formula of the multistep families (`lmm` in `stability.json`):
+/// BDF1–7 and NDF1–5, analysed from their characteristic polynomials.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct LmmRow {
+    /// Family id (`bdf`, `ndf`).
+    pub id: String,
+    /// Order k.
+    pub order: usize,
+    /// A(α) (degrees) from the boundary locus.
+    pub alpha_degrees: f64,
+    /// The published angle (Hairer & Wanner II, Table V.2.1 for BDF;
+    /// Shampine & Reichelt 1997, Table 1 for NDF), for comparison.
+    pub alpha_degrees_reference: Option<f64>,
+    /// Left end of the stable interval of the negative real axis (`None`:
+    /// the whole axis down to −10⁸ is stable).
+    pub real_axis_left: Option<f64>,
+    /// The root condition holds at z = 0 (BDF7 fails it).
+    pub zero_stable: bool,
+}
+
+/// Published A(α) angles of BDF1–6 (Hairer & Wanner II, Table V.2.1;
+/// BDF7 is not zero-stable).
+pub const BDF_ALPHA_REFERENCE: [f64; 6] = [90.0, 90.0, 86.03, 73.35, 51.84, 17.84];
+/// Published A(α) angles of NDF1–5 (Shampine & Reichelt 1997, Table 1).
+pub const NDF_ALPHA_REFERENCE: [f64; 5] = [90.0, 90.0, 80.0, 66.0, 51.0];
+
+/// The rows of `lmm`: BDF1–7, NDF1–5.
+pub fn lmm_rows() -> Vec<LmmRow> {
+    use ode::multistep::Lmm;
+    let bdf = (1..=7).map(|k| (Lmm::bdf(k), BDF_ALPHA_REFERENCE.get(k - 1).copied()));
+    let ndf = (1..=5).map(|k| (Lmm::ndf(k), NDF_ALPHA_REFERENCE.get(k - 1).copied()));
+    bdf.chain(ndf)
+        .map(|(l, reference)| {
+            let a = l.analyse();
+            LmmRow {
+                id: a.id.to_string(),
+                order: a.order,
+                alpha_degrees: a.alpha_degrees,
+                alpha_degrees_reference: reference,
+                real_axis_left: a.real_axis_left,
+                zero_stable: a.zero_stable,
+            }
+        })
+        .collect()
+}
+
+/// Per-step growth of a multistep `stepper` on y' = λy: the state is not
+/// rescaled (the method carries past values the rescaling would not
+/// reach), and the growth is measured over the last half of `steps`
+/// steps, after the dominant root of the recurrence has taken over from
+/// the start-up values. ∞ if the state overflows 10¹⁵⁰, 0 if it decays
+/// below 10⁻¹⁵⁰.
+pub fn stepped_growth_tail(
+    stepper: &mut DynStepper,
+    lambda: Complex64,
+    dt: f64,
+    steps: usize,
+) -> Result<f64, OdeError> {
+    let sys = Linear { lambda };
+    let mut y = vec![0.0; sys.dim()];
+    y[0] = 1.0;
+    stepper.reset();
+    let half = (steps / 2).max(1);
+    let mut log_half = 0.0;
+    let mut log_end = 0.0;
+    for k in 0..steps.max(2) {
+        stepper.step(&sys, k as f64 * dt, dt, &mut y)?;
+        let norm = y.iter().map(|v| v * v).sum::<f64>().sqrt();
+        if !norm.is_finite() || norm > 1e150 {
+            return Ok(f64::INFINITY);
+        }
+        if norm < 1e-150 {
+            return Ok(0.0);
+        }
+        if k + 1 == half {
+            log_half = norm.ln();
+        }
+        log_end = norm.ln();
+    }
+    Ok(((log_end - log_half) / (steps.max(2) - half) as f64).exp())
+}
+
+/// A(α) by stepping: the largest φ ∈ [0°, 90°] such that the ray
+/// arg λ = π − φ is stable at every radius |λΔt| ∈ [10⁻¹, 10⁴] (41
+/// log-spaced), bisected to 0.01°; `None` if even the negative real axis
+/// is unstable.
+pub fn stepped_alpha(catalog: &Catalog, id: &str, steps: usize) -> Result<Option<f64>, StudyError> {
+    let radii = logspace(1e-1, 1e4, 41);
+    let unstable_at = |phi: f64| -> Result<bool, StudyError> {
+        let dir = Complex64::from_polar(1.0, std::f64::consts::PI - phi.to_radians());
+        let dim = Linear { lambda: dir }.dim();
+        let mut st = catalog.build(id, dim)?;
+        for &r in &radii {
+            match stepped_growth_tail(&mut st, dir * r, 1.0, steps) {
+                Ok(g) if g <= 1.0 + 1e-9 => {}
+                _ => return Ok(true),
+            }
+        }
+        Ok(false)
+    };
+    if unstable_at(0.0)? {
+        return Ok(None);
+    }
+    if !unstable_at(90.0)? {
+        return Ok(Some(90.0));
+    }
+    let (mut lo, mut hi) = (0.0f64, 90.0f64);
+    while hi - lo > 0.01 {
+        let mid = 0.5 * (lo + hi);
+        if unstable_at(mid)? {
+            hi = mid;
+        } else {
+            lo = mid;
+        }
+    }
+    Ok(Some(lo))
 }
 
 /// One stepped point of a Δt sweep.
@@ -201,6 +343,10 @@ pub struct StabilityReport {
     /// The lecture's forward-Euler example (absent if the catalog has no
     /// `forward_euler`).
     pub forward_euler_example: Vec<FeRun>,
+    /// The multistep formulas BDF1–7 and NDF1–5 (A(α), real-axis interval,
+    /// zero-stability), whether or not the catalog runs them.
+    #[serde(default)]
+    pub lmm: Vec<LmmRow>,
     /// How boundaries were searched, in words.
     pub method_note: String,
 }
@@ -214,6 +360,8 @@ pub struct Options {
     pub sweep_points: usize,
     /// Steps per stepped growth measurement.
     pub steps: usize,
+    /// Steps per ray of the stepped A(α) search of a multistep method.
+    pub lmm_steps: usize,
 }
 
 impl Options {
@@ -224,12 +372,14 @@ impl Options {
                 scan_ratio: 1.1,
                 sweep_points: 9,
                 steps: 4,
+                lmm_steps: 200,
             }
         } else {
             Options {
                 scan_ratio: 1.01,
                 sweep_points: 49,
                 steps: 20,
+                lmm_steps: 1000,
             }
         }
     }
@@ -244,6 +394,10 @@ pub fn stepped_growth(
     dt: f64,
     steps: usize,
 ) -> Result<f64, OdeError> {
+    if stepper.linear_multistep().is_some() {
+        // Rescaling y alone would break the recurrence over past values.
+        return stepped_growth_tail(stepper, lambda, dt, steps.max(40));
+    }
     let sys = Linear { lambda };
     let mut y = vec![0.0; sys.dim()];
     y[0] = 1.0;
@@ -384,6 +538,37 @@ pub fn analyze_method(
     } else {
         (false, false)
     };
+    let multistep = match m1.linear_multistep() {
+        Some(l) => {
+            let a = l.analyse();
+            Some(MultistepFacts {
+                formula: format!("{}{}", a.id, a.order),
+                order: a.order,
+                alpha_degrees: a.alpha_degrees,
+                alpha_degrees_stepped: stepped_alpha(catalog, id, opts.lmm_steps)?,
+                zero_stable: a.zero_stable,
+            })
+        }
+        None => None,
+    };
+    // A multistep formula: A-stable when its sector is the half-plane;
+    // L-stable when, besides, every root vanishes as z → −∞.
+    let (a_stable, l_stable, real_axis_left, imag_axis_limit) = match m1.linear_multistep() {
+        Some(l) => {
+            let grows = |z: Complex64| l.spectral_radius(z) > 1.0 + GROWTH_TOL;
+            let a = multistep
+                .as_ref()
+                .is_some_and(|f| f.zero_stable && f.alpha_degrees >= 90.0 - 1e-9);
+            let far = l.spectral_radius(Complex64::new(-1e8, 0.0)) < 1e-4;
+            (
+                a,
+                a && far,
+                l.real_axis_left(),
+                first_growth(&grid, |y| grows(Complex64::new(0.0, y))),
+            )
+        }
+        None => (a_stable, l_stable, real_axis_left, imag_axis_limit),
+    };
     let claimed = m1.stability_properties();
     let family = catalog
         .entries()
@@ -406,6 +591,7 @@ pub fn analyze_method(
         same_r_as: Vec::new(),
         a_stable_claimed: claimed.map(|c| c.a_stable),
         l_stable_claimed: claimed.map(|c| c.l_stable),
+        multistep,
     })
 }
 
@@ -566,6 +752,7 @@ pub fn assemble(
         methods,
         sweeps,
         forward_euler_example: forward_euler_example(catalog)?,
+        lmm: lmm_rows(),
         method_note: format!(
             "Boundaries: scan |z| geometrically from 1e-2 by a ratio of {} up to {SEARCH_LIMIT:e}, \
              bisect the first growth |R| > 1 + {GROWTH_TOL:e} to 1e-12 relative. Stepped: the same \

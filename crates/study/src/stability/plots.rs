@@ -303,6 +303,13 @@ pub fn write(
             case_pages.push((case, stem));
         }
     }
+    if !r.lmm.is_empty() {
+        w.page(
+            &Page::grid(lmm_figures(r), 2, (760, 620)),
+            "stability",
+            "multistep_loci",
+        )?;
+    }
     let fe = fe_figures(r);
     if !fe.is_empty() {
         w.page(
@@ -312,6 +319,77 @@ pub fn write(
         )?;
     }
     Ok(vec![section(r, &case_pages)])
+}
+
+/// Boundary loci z(θ) = ρ(e^{iθ})/σ(e^{iθ}) of BDF1–6 and NDF1–5, with the
+/// A(α) sector of each family's order-5 formula (the one the catalog's
+/// fixed-step `bdf`/`ndf` run) and the angle found by stepping it.
+fn lmm_figures(r: &StabilityReport) -> Vec<Figure> {
+    use ode::multistep::Lmm;
+    let mut figs = Vec::new();
+    for (fam, orders, title) in [("bdf", 1..=6usize, "BDF1–6"), ("ndf", 1..=5usize, "NDF1–5")] {
+        let mut f = Figure::new(
+            format!("{title}: boundary loci (unstable inside)"),
+            Axis::lin("Re z", -12.0, 34.0),
+            Axis::lin("Im z", -23.0, 23.0),
+        );
+        for (i, k) in orders.enumerate() {
+            let l = if fam == "bdf" {
+                Lmm::bdf(k)
+            } else {
+                Lmm::ndf(k)
+            };
+            let pts: Vec<(f64, f64)> = l
+                .boundary_locus(721)
+                .into_iter()
+                .map(|z| (z.re, z.im))
+                .collect();
+            let alpha = r
+                .lmm
+                .iter()
+                .find(|x| x.id == fam && x.order == k)
+                .map_or(f64::NAN, |x| x.alpha_degrees);
+            f.series.push(Series::indexed(
+                i,
+                format!("{}{k}: A({alpha:.2}°)", fam.to_uppercase()),
+                pts,
+            ));
+        }
+        // The order-5 sector |arg(−z)| < α, by the locus and by stepping.
+        let facts = r
+            .methods
+            .iter()
+            .filter_map(|m| m.multistep.as_ref().map(|f| (m, f)))
+            .find(|(m, _)| m.id == fam);
+        if let Some((_, fa)) = facts {
+            // Both edges of the sector, ending on the window's frame.
+            let ray = |deg: f64| {
+                let th = std::f64::consts::PI - deg.to_radians();
+                let (c, s) = (th.cos(), th.sin());
+                let t = (11.9 / c.abs().max(1e-12)).min(22.9 / s.abs().max(1e-12));
+                vec![(t * c, -t * s), (0.0, 0.0), (t * c, t * s)]
+            };
+            f.series.push(
+                Series::line(
+                    format!("{}: A(α) sector, locus", fa.formula),
+                    BLACK_RGB,
+                    ray(fa.alpha_degrees),
+                )
+                .dashed(),
+            );
+            if let Some(st) = fa.alpha_degrees_stepped {
+                let mut s2 = Series::line(
+                    format!("{}: found by stepping ({st:.2}°)", fa.formula),
+                    STAR_OUT,
+                    ray(st),
+                );
+                s2.marker_every = 1;
+                f.series.push(s2);
+            }
+        }
+        figs.push(f);
+    }
+    figs
 }
 
 fn dt_cell(s: Option<&Sweep>) -> String {
@@ -357,7 +435,7 @@ fn section(r: &StabilityReport, case_pages: &[(&str, String)]) -> Section {
         };
         let none_bound = |v: Option<f64>| match v {
             Some(x) => format!("{x:.6}"),
-            None if m.has_stability_function => "none (unbounded)".into(),
+            None if m.has_stability_function || m.multistep.is_some() => "none (unbounded)".into(),
             None => "n/a".into(),
         };
         let _ = writeln!(
@@ -403,6 +481,67 @@ fn section(r: &StabilityReport, case_pages: &[(&str, String)]) -> Section {
          (unbounded)\": no boundary down to −10⁶ (A-stable methods). Methods with the same R(z) \
          behave identically on every linear problem; their curves coincide in the figures below.\n"
     );
+    if !r.lmm.is_empty() {
+        let _ = writeln!(
+            b,
+            "### Multistep formulas\n\n\
+             A k-step method has no single R(z): on y' = λy its step is the recurrence \
+             Σ aᵢ yₙ₊₁₋ᵢ = z yₙ₊₁, stable when every root ζ of ρ(ζ) − zσ(ζ) lies in the unit \
+             disk. The unstable set is bounded by the boundary locus z(θ) = ρ(e^{{iθ}})/σ(e^{{iθ}}); \
+             A(α) is the widest sector |arg(−z)| < α outside it. For `bdf` and `ndf` the table \
+             above reads the multistep columns from the roots (real-axis and imaginary-axis \
+             limits, A- and L-stability) and stepping (growth over the last half of {} steps \
+             without rescaling, since the method carries past values).\n\n\
+             ![multistep loci](stability/multistep_loci.png)\n\n\
+             | formula | order | A(α) from the locus | published | real-axis interval | zero-stable |\n\
+             |---|---|---|---|---|---|",
+            if r.method_note.contains("20 steps") {
+                1000
+            } else {
+                200
+            }
+        );
+        for l in &r.lmm {
+            let _ = writeln!(
+                b,
+                "| {}{} | {} | {:.2}° | {} | {} | {} |",
+                l.id.to_uppercase(),
+                l.order,
+                l.order,
+                l.alpha_degrees,
+                l.alpha_degrees_reference
+                    .map_or("—".into(), |a| format!("{a}°")),
+                match l.real_axis_left {
+                    Some(x) => format!("[{x:.3}, 0]"),
+                    None => "whole negative axis".into(),
+                },
+                if l.zero_stable { "yes" } else { "**no**" }
+            );
+        }
+        for m in r.methods.iter().filter(|m| m.multistep.is_some()) {
+            let f = m.multistep.as_ref().expect("filtered");
+            let _ = writeln!(
+                b,
+                "\n`{}` at fixed steps runs {}: A({:.3}°) from the locus, A({}) found by \
+                 stepping the method on rays arg λ = π − φ at |λΔt| from 0.1 to 10⁴.",
+                m.id,
+                f.formula.to_uppercase(),
+                f.alpha_degrees,
+                f.alpha_degrees_stepped
+                    .map_or("none".into(), |a| format!("{a:.3}°"))
+            );
+        }
+        let _ = writeln!(
+            b,
+            "\n**Take away:** only BDF1 and BDF2 are A-stable (Dahlquist's second barrier: no \
+             A-stable multistep method beyond order 2); the sector shrinks with the order, to \
+             17.84° for BDF6, and BDF7 fails the root condition at z = 0, which is why BDF \
+             codes stop at order 5 or 6. NDF trades a little angle at orders 3–4 for a smaller \
+             error constant. The whole negative real axis stays stable for orders ≤ 6: stiff \
+             decay is never amplified, but a mode near the imaginary axis (an oscillation with \
+             little damping) can be, at high order and large Δt.\n"
+        );
+    }
     if !r.forward_euler_example.is_empty() {
         let _ = writeln!(
             b,
