@@ -104,6 +104,8 @@ impl Catalog {
         });
         crate::implicit::register(&mut c);
         crate::adaptive::register(&mut c);
+        crate::rosenbrock::register(&mut c);
+        crate::radau::register(&mut c);
         c
     }
 

@@ -33,6 +33,8 @@ pub mod mechanical;
 pub mod nonlinear;
 pub mod order_conditions;
 pub mod problems;
+pub mod radau;
+pub mod rosenbrock;
 pub mod solve;
 pub mod stepper;
 pub mod system;

@@ -13,6 +13,21 @@
 //! with ‖e‖ > 1 is rejected and retried with Δt · max(min_factor,
 //! safety · ‖e‖^(−α)), DOPRI5's rejection rule; the step after a rejection
 //! may not grow.
+//!
+//! Gustafsson's predictive controller (*Control-theoretic techniques for
+//! stepsize selection in implicit Runge–Kutta methods*, ACM TOMS 20 (1994)
+//! 496–517; Hairer & Wanner, *Solving ODEs II*, §IV.8, eq. (8.25), RADAU5's
+//! default) also uses the last two accepted steps: after an accepted step n
+//! it proposes the smaller of the factor above and
+//!
+//! safety · (Δtₙ/Δtₙ₋₁) · (‖e‖ₙ₋₁ / ‖e‖ₙ²)^(1/k),
+//!
+//! which predicts a decreasing step as soon as the error grows from step to
+//! step instead of waiting for a rejection. The controller knows Δtₙ/Δtₙ₋₁
+//! as the product of the factors it proposed since the previous accepted
+//! step (the driver steps with Δt·factor; where it clips the step to an
+//! end point or to h_max the ratio is overestimated, the predicted factor
+//! is larger, and the smaller standard factor wins).
 
 use crate::OdeError;
 
@@ -32,6 +47,9 @@ pub struct ControllerConfig {
     /// implicit method can reuse its factorization (default `None`; the
     /// implicit default is (1.0, 1.2), Hairer's RADAU5 choice).
     pub hold: Option<(f64, f64)>,
+    /// Gustafsson's predictive controller on accepted steps (default
+    /// `false`; `true` in [`ControllerConfig::predictive`]).
+    pub predictive: bool,
 }
 
 impl Default for ControllerConfig {
@@ -42,6 +60,7 @@ impl Default for ControllerConfig {
             max_factor: 10.0,
             beta: 0.04,
             hold: None,
+            predictive: false,
         }
     }
 }
@@ -56,6 +75,33 @@ impl ControllerConfig {
             max_factor: 5.0,
             beta: 0.4 / k as f64,
             hold: Some((1.0, 1.2)),
+            predictive: false,
+        }
+    }
+
+    /// RADAU5's controller for an error behaving like Δtᵏ: Gustafsson's
+    /// predictive step on top of the I controller (β = 0), safety 0.9,
+    /// factors in [0.2, 8], the hold band (1, 1.2).
+    ///
+    /// ```
+    /// use ode::adaptive::{ControllerConfig, PiController};
+    /// let mut c = PiController::new(ControllerConfig::predictive(), 4);
+    /// let (ok, f1) = c.propose(0.5);
+    /// assert!(ok);
+    /// // A growing error on the next (equal or larger) step predicts a
+    /// // smaller step than the error alone would.
+    /// let (_, f2) = c.propose(0.9);
+    /// let plain = 0.9 * 0.9f64.powf(-0.25);
+    /// assert!(f2 < plain && f1 > 1.0);
+    /// ```
+    pub fn predictive() -> Self {
+        ControllerConfig {
+            safety: 0.9,
+            min_factor: 0.2,
+            max_factor: 8.0,
+            beta: 0.0,
+            hold: Some((1.0, 1.2)),
+            predictive: true,
         }
     }
 
@@ -105,10 +151,18 @@ impl ControllerConfig {
 pub struct PiController {
     cfg: ControllerConfig,
     alpha: f64,
+    /// 1/k.
+    k_inv: f64,
     /// β · ln ‖e‖ₙ₋₁, kept instead of ‖e‖ₙ₋₁ so a step costs one ln and
     /// one exp rather than two `powf`.
     beta_ln_prev: f64,
     rejected_last: bool,
+    /// ln ‖e‖ of the last accepted step (≥ ln 10⁻²), for the predictive
+    /// controller; `None` before the first accepted step.
+    ln_err_acc: Option<f64>,
+    /// Product of the factors proposed since the last accepted step: the
+    /// ratio of the next accepted Δt to the last one.
+    since_accept: f64,
 }
 
 impl PiController {
@@ -116,11 +170,14 @@ impl PiController {
     pub fn new(cfg: ControllerConfig, k: u32) -> Self {
         PiController {
             alpha: 1.0 / k as f64 - 0.75 * cfg.beta,
+            k_inv: 1.0 / k as f64,
             // Hairer's starting value: the first step is controlled as by an
             // I controller that saw a small previous error.
             beta_ln_prev: cfg.beta * 1e-4f64.ln(),
             cfg,
             rejected_last: false,
+            ln_err_acc: None,
+            since_accept: 1.0,
         }
     }
 
@@ -132,6 +189,7 @@ impl PiController {
         let c = &self.cfg;
         if !err.is_finite() {
             self.rejected_last = true;
+            self.since_accept *= c.min_factor;
             return (false, c.min_factor);
         }
         if err <= 1.0 {
@@ -140,6 +198,15 @@ impl PiController {
             } else {
                 c.safety * (self.beta_ln_prev - self.alpha * err.ln()).exp()
             };
+            if c.predictive && err > 0.0 {
+                if let Some(ln_prev) = self.ln_err_acc {
+                    let g = c.safety
+                        * self.since_accept
+                        * ((ln_prev - 2.0 * err.ln()) * self.k_inv).exp();
+                    f = f.min(g);
+                }
+                self.ln_err_acc = Some(err.max(1e-2).ln());
+            }
             f = f.clamp(c.min_factor, c.max_factor);
             if self.rejected_last {
                 f = f.min(1.0);
@@ -152,6 +219,7 @@ impl PiController {
             }
             self.beta_ln_prev = c.beta * err.max(1e-4).ln();
             self.rejected_last = false;
+            self.since_accept = f;
             (true, f)
         } else {
             // Reject with ‖e‖^(−α) alone, as DOPRI5 does (HNEW = H/MIN(FACC1,
@@ -159,6 +227,7 @@ impl PiController {
             // step failed.
             let f = (c.safety * err.powf(-self.alpha)).clamp(c.min_factor, 1.0);
             self.rejected_last = true;
+            self.since_accept *= f;
             (false, f)
         }
     }

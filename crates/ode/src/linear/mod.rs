@@ -11,15 +11,21 @@
 //! sparse numeric refactorization may grow faer's internal storage on its
 //! first call).
 //!
+//! Radau IIA's transformed Newton iteration also solves complex-shifted
+//! systems (σI − J)x = b, σ ∈ ℂ: [`ComplexDenseLu`] factors them densely
+//! (the sparse path uses [`SparseLu`] on the equivalent real 2n×2n form).
+//!
 //! The matrix reaches the solver as a [`LinearOperator`]: matrix-free
 //! products y = A·x for CG, and, where the operator can provide them, its
 //! dense entries or sparse values for the direct solvers.
 
 mod cg;
+mod complex;
 mod dense;
 mod sparse;
 
 pub use cg::{Cg, CgInfo, CgParams, conjugate_gradient};
+pub use complex::ComplexDenseLu;
 pub use dense::DenseLu;
 pub use sparse::SparseLu;
 

@@ -242,6 +242,74 @@ pub(crate) fn fd_jvp<G: StageFunction + ?Sized>(
     }
 }
 
+/// ∂f/∂t at (t, y), the time column of the Jacobian of the autonomized
+/// system (y, t)' = (f, 1), which Rosenbrock methods need for their order
+/// on non-autonomous systems (Hairer & Wanner, *Solving ODEs II*, §IV.7,
+/// the non-autonomous form). One evaluation f(t + δ, y) first: if it
+/// equals `f0` bit for bit the system does not depend on t here and
+/// f_t = 0 exactly (an autonomous system costs one evaluation); otherwise
+/// a second one at t − δ gives the central difference
+/// (f(t + δ) − f(t − δ))/(2δ), δ = ε^{1/3}·max(|t|, 1), error ≈ ε^{2/3}
+/// (a forward difference's √ε left Rodas4 a floor at 3·10⁻¹² on the
+/// manufactured Riccati problem, where its order-4 fit then read 3.7).
+/// `f0` must be f(t, y) evaluated at exactly this point; `work` is
+/// scratch. Returns the evaluations spent (1 or 2); a non-finite entry is
+/// [`OdeError::NonFiniteJacobian`] with `column` = n (the time column).
+///
+/// ```
+/// use ode::{OdeSystem, nonlinear::fd_time_derivative};
+/// struct Forced;
+/// impl OdeSystem for Forced {
+///     fn dim(&self) -> usize { 1 }
+///     fn rhs(&self, t: f64, y: &[f64], d: &mut [f64]) { d[0] = -y[0] + t.sin(); }
+/// }
+/// let (t, y) = (0.3, [2.0]);
+/// let mut f0 = [0.0];
+/// Forced.rhs(t, &y, &mut f0);
+/// let (mut ft, mut work) = ([0.0], [0.0]);
+/// let evals = fd_time_derivative(&Forced, t, &y, &f0, &mut ft, &mut work).unwrap();
+/// assert_eq!(evals, 2);
+/// assert!((ft[0] - t.cos()).abs() < 1e-9);
+/// ```
+pub fn fd_time_derivative<S: OdeSystem + ?Sized>(
+    sys: &S,
+    t: f64,
+    y: &[f64],
+    f0: &[f64],
+    out: &mut [f64],
+    work: &mut [f64],
+) -> Result<u64, OdeError> {
+    let d = CENTRAL_STEP * t.abs().max(1.0);
+    let (up, down) = (t + d, t - d);
+    sys.rhs(up, y, out);
+    let same = out
+        .iter()
+        .zip(f0)
+        .fold(0u64, |acc, (a, b)| acc | (a.to_bits() ^ b.to_bits()))
+        == 0;
+    let evals = if same {
+        out.fill(0.0);
+        1
+    } else {
+        sys.rhs(down, y, work);
+        let width = up - down;
+        for (o, w) in out.iter_mut().zip(work.iter()) {
+            *o = (*o - w) / width;
+        }
+        2
+    };
+    if crate::explicit::kernels::all_finite(out) {
+        return Ok(evals);
+    }
+    let row = out.iter().position(|v| !v.is_finite()).unwrap_or(0);
+    Err(OdeError::NonFiniteJacobian {
+        t,
+        row,
+        column: y.len(),
+        value: out[row],
+    })
+}
+
 /// Dense forward-difference Jacobian of a system, column-major
 /// `jac[i + j n] ≈ ∂fᵢ/∂yⱼ`, with increments √ε·max(|yⱼ|, sⱼ).
 ///

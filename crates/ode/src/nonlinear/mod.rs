@@ -22,8 +22,10 @@
 mod jacobian;
 mod newton;
 mod params;
+mod rate;
 mod stage;
 
-pub use jacobian::{FdScheme, fd_jacobian, fd_jacobian_central};
+pub use jacobian::{FdScheme, fd_jacobian, fd_jacobian_central, fd_time_derivative};
 pub use newton::{Convergence, LinearChoice, Newton, NewtonInfo, NewtonMode, NewtonParams};
+pub use rate::{RateTest, Verdict};
 pub use stage::{Linearity, OdeStage, StageFunction};

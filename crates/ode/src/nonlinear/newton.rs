@@ -8,6 +8,7 @@ use super::jacobian::{
     FdScheme, LINEAR_STEP, NONLINEAR_STEP, SparseFd, color_columns, fd_dense, fd_dense_central,
     fd_jvp, fd_sparse,
 };
+use super::rate::{RDIV, RateTest, Verdict};
 use super::stage::{Linearity, OdeStage, StageFunction};
 use crate::linear::{
     Cg, DenseLu, LinearOperator, LinearSolver, SparseLu, coo_matvec, dense_matvec,
@@ -15,6 +16,8 @@ use crate::linear::{
 use crate::{LinearError, OdeError, OdeSystem, StepStats};
 
 pub use super::params::{LinearChoice, NewtonMode, NewtonParams};
+
+mod shifted;
 
 /// Where J lives between linearizations.
 #[derive(Debug)]
@@ -200,9 +203,6 @@ macro_rules! w_operator {
     };
 }
 
-/// Ratio of successive increments above which Newton has diverged.
-const RDIV: f64 = 2.0;
-
 /// How a stage solve is judged converged.
 #[derive(Debug, Clone, Copy)]
 pub struct Convergence<'a> {
@@ -349,6 +349,10 @@ pub struct Newton {
     jvp_work: RefCell<Vec<f64>>,
     fd_evals: Cell<u64>,
     analytic_jvp: bool,
+    /// The factorization of σD − J for a complex σ (Radau IIA), set up at
+    /// its first use.
+    shift: Option<shifted::ShiftSolver>,
+    sigma_factored: Option<num_complex::Complex64>,
 }
 
 /// `LinearSolver + Debug`, so `Newton` can derive `Debug`.
@@ -395,6 +399,8 @@ impl Newton {
             jvp_work: RefCell::new(v()),
             fd_evals: Cell::new(0),
             analytic_jvp: false,
+            shift: None,
+            sigma_factored: None,
         };
         s.set_tolerances(params.rtol, params.atol);
         Ok(s)
@@ -507,6 +513,7 @@ impl Newton {
         self.jac_stale = false;
         self.jac_age = 0;
         self.c_factored = None;
+        self.sigma_factored = None;
         self.eta = 1.0;
         self.eta_measured = false;
     }
@@ -686,7 +693,7 @@ impl Newton {
         // with the same W (Hairer's η^0.8); with a new J or c, or full
         // Newton's quadratic end-game rate, demand a second iterate.
         let shortcut = w_same && self.eta_measured && mode != NewtonMode::Full;
-        let mut eta = if shortcut {
+        let eta0 = if shortcut {
             self.eta.max(f64::EPSILON).powf(0.8)
         } else {
             1.0
@@ -698,6 +705,7 @@ impl Newton {
         // one-iteration "convergence" with residuals of 10²; the step then
         // ran over the next fold.)
         let first_ok = shortcut || self.jac_current || matches!(self.store, Store::MatrixFree);
+        let mut test = RateTest::with_first(conv.kappa, eta0, first_ok);
         let mut info = NewtonInfo::default();
         let mut alt_used = false;
         // Is the first step of the next run a true Newton step (J evaluated
@@ -719,9 +727,8 @@ impl Newton {
                 &conv,
                 one_shot,
                 exact_start,
-                first_ok,
                 &mut exact_prev,
-                &mut eta,
+                &mut test,
                 &mut info,
                 &mut residual,
                 stats,
@@ -729,7 +736,7 @@ impl Newton {
             let stop = match stop {
                 None => {
                     if !one_shot {
-                        self.eta = eta;
+                        self.eta = test.eta();
                     }
                     if info.rate > self.params.refresh_rate {
                         self.jac_stale = true;
@@ -803,7 +810,7 @@ impl Newton {
             exact_start = true;
             // The rate seen with the old W says nothing about the new one:
             // demand a second iterate before trusting η.
-            eta = 1.0;
+            test.restart();
         }
     }
 
@@ -821,24 +828,21 @@ impl Newton {
         conv: &Convergence<'_>,
         one_shot: bool,
         exact_start: bool,
-        first_ok: bool,
         exact_prev: &mut Option<f64>,
-        eta: &mut f64,
+        test: &mut RateTest,
         info: &mut NewtonInfo,
         residual: &mut f64,
         stats: &mut StepStats,
     ) -> Option<Stop> {
         let mode = self.params.mode;
-        let mut prev = f64::NAN;
         let mut best = f64::INFINITY;
         let mass = g.mass();
         let kept_j = mode != NewtonMode::Full && !matches!(self.store, Store::MatrixFree);
         let mut exact_start = exact_start;
         let mut res_run_start = f64::NAN;
-        let mut seg_rate: f64 = 0.0;
-        // k counts the iterations since J was last taken (for θ); the cap
-        // counts all of the solve's.
-        let mut k = 0usize;
+        // The rate counts the iterations since J was last taken (for θ);
+        // the cap counts all of the solve's.
+        test.begin_run();
         while info.iterations < self.params.max_iters {
             g.eval(z, &mut self.gz);
             stats.rhs_evals += 1;
@@ -868,7 +872,7 @@ impl Newton {
                 }
             }
             *residual = (ss / self.n.max(1) as f64).sqrt();
-            if info.iterations == 0 || k == 0 && res_run_start.is_nan() {
+            if info.iterations == 0 || !test.has_rate() && res_run_start.is_nan() {
                 res_run_start = *residual;
             }
             if !residual.is_finite() {
@@ -884,7 +888,7 @@ impl Newton {
             info.iterations += 1;
             stats.newton_iters += 1;
             let nrm = rms_scaled(&self.delta, conv.scale);
-            if k == 0 && exact_start {
+            if !test.has_rate() && exact_start {
                 if exact_prev.is_some_and(|p| nrm > RDIV * p) {
                     return Some(Stop::DivergedExact);
                 }
@@ -903,10 +907,8 @@ impl Newton {
             if one_shot {
                 return None;
             }
-            let mut theta = 0.0;
-            if k > 0 {
-                theta = nrm / prev;
-                seg_rate = seg_rate.max(theta);
+            if test.has_rate() {
+                let theta = test.theta(nrm);
                 // ... unless the step into that start already made the
                 // residual much worse (an overshoot past the root of a
                 // quadratic rate law, TR-BDF2's BDF2 stage from an
@@ -928,61 +930,40 @@ impl Newton {
                     {
                         return Some(Stop::Hard(e));
                     }
-                    *eta = 1.0;
-                    k = 0;
-                    prev = f64::NAN;
-                    seg_rate = 0.0;
+                    test.restart();
                     exact_start = true;
                     continue;
                 }
-                // Divergence is an increment more than RDIV = 2 times the
-                // last (CVODE's test). Between 1 and 2 the iteration is not
-                // contracting yet but need not diverge: an iterate that
-                // crosses the sign of a component the tolerance does not
-                // resolve flips a Jacobian entry and costs one step back
-                // (Robertson near 10¹⁰: y₂ ≈ 10⁻¹² with atol 10⁻⁸ and the
-                // entry 2k₂y₂·cΔt ≈ ±4·10³), which the next iteration undoes.
-                if theta > RDIV {
-                    return Some(Stop::Diverged);
-                }
-                *eta = if theta < 1.0 {
-                    theta / (1.0 - theta)
-                } else {
-                    f64::INFINITY
-                };
             }
-            if nrm == 0.0 || ((k > 0 || first_ok) && *eta * nrm <= conv.kappa) {
-                if k > 0 {
-                    self.eta_measured = true;
+            let had_rate = test.has_rate();
+            let left = self.params.max_iters - info.iterations;
+            match test.observe(nrm, left, self.params.refresh_rate) {
+                Verdict::Diverged => return Some(Stop::Diverged),
+                Verdict::Converged => {
+                    if had_rate {
+                        self.eta_measured = true;
+                    }
+                    info.rate = test.rate();
+                    return None;
                 }
-                info.rate = seg_rate;
-                return None;
-            }
-            prev = nrm;
-            k += 1;
-            // Hairer & Wanner's rule for a kept J: at rate θ the remaining
-            // iterations reduce the increment at best to θ^left·‖δ‖; if even
-            // that misses κ, re-linearize where the iteration stands and go
-            // on (a full Newton step there), within the refresh budget. (A
-            // Newton step at every iterate converges faster than any rate it
-            // showed so far: no prediction there.)
-            let left = (self.params.max_iters - info.iterations) as i32;
-            let slow =
-                theta > self.params.refresh_rate || *eta * nrm * theta.powi(left) > conv.kappa;
-            if kept_j && k > 1 && slow {
-                info.refreshes += 1;
-                if let Err(e) = self
-                    .linearize_inner(g, z, None, t, stats)
-                    .and_then(|()| self.factor_inner(g, c, t, stats))
-                {
-                    return Some(Stop::Hard(e));
+                // A slow rate with a kept J: re-linearize where the
+                // iteration stands and go on (a full Newton step there),
+                // within the refresh budget. (A Newton step at every
+                // iterate converges faster than any rate it showed so far:
+                // no prediction there.)
+                Verdict::Slow if kept_j => {
+                    info.refreshes += 1;
+                    if let Err(e) = self
+                        .linearize_inner(g, z, None, t, stats)
+                        .and_then(|()| self.factor_inner(g, c, t, stats))
+                    {
+                        return Some(Stop::Hard(e));
+                    }
+                    test.restart();
+                    exact_start = true;
+                    continue;
                 }
-                *eta = 1.0;
-                k = 0;
-                prev = f64::NAN;
-                seg_rate = 0.0;
-                exact_start = true;
-                continue;
+                Verdict::Slow | Verdict::Continue => {}
             }
             if mode == NewtonMode::Full
                 && let Err(e) = self
@@ -1117,6 +1098,7 @@ impl Newton {
         self.jac_stale = false;
         self.jac_age = 0;
         self.c_factored = None;
+        self.sigma_factored = None;
         Ok(())
     }
 

@@ -1,0 +1,28 @@
+//! Radau IIA: fully implicit collocation, the reference stiff method of
+//! Hairer & Wanner (*Solving ODEs II*, §IV.5, §IV.8) and the usual winner
+//! at tight tolerances.
+//!
+//! | id | order | stages | stage order | R(z) | A-stable | L-stable | dense |
+//! |---|---|---|---|---|---|---|---|
+//! | `radau5` | 5 | 3 | 3 | (2,3) Padé | yes | yes | collocation polynomial, order 3 |
+//!
+//! The transformed simplified Newton iteration runs on the one implicit
+//! core: the real system through [`crate::nonlinear::Newton::factor`] and
+//! `solve_w`, the complex one through
+//! [`crate::nonlinear::Newton::factor_shifted`] and `solve_shifted`, the
+//! convergence test is the core's [`crate::nonlinear::RateTest`], and J's
+//! reuse follows the core's policy (`begin_step`, `note_rejected`,
+//! `note_rate`).
+
+mod constants;
+mod radau5;
+
+pub use radau5::{RADAU5_KEEP_JACOBIAN_RATE, Radau5};
+
+use crate::catalog::{Catalog, Family};
+
+/// Add `radau5` to the catalog, fixed-step and adaptive (dense LU).
+pub(crate) fn register(c: &mut Catalog) {
+    c.register("radau5", Family::Adaptive, |n| Ok(Box::new(Radau5::new(n))));
+    c.register_adaptive("radau5", |n| Ok(Box::new(Radau5::new(n))));
+}
