@@ -86,13 +86,16 @@ impl ControllerConfig {
     /// ```
     /// use ode::adaptive::{ControllerConfig, PiController};
     /// let mut c = PiController::new(ControllerConfig::predictive(), 4);
-    /// let (ok, f1) = c.propose(0.5);
-    /// assert!(ok);
+    /// // ‖e‖ = 0.1 grows the step by 0.9·0.1^(−1/4) ≈ 1.6 (outside the hold band).
+    /// let (ok, f1) = c.propose(0.1);
+    /// assert!(ok && (f1 - 0.9 * 0.1f64.powf(-0.25)).abs() < 1e-12);
     /// // A growing error on the next (equal or larger) step predicts a
     /// // smaller step than the error alone would.
     /// let (_, f2) = c.propose(0.9);
+    /// // Gustafsson: 0.9 · (Δtₙ/Δtₙ₋₁) · (‖e‖ₙ₋₁/‖e‖ₙ²)^(1/4).
     /// let plain = 0.9 * 0.9f64.powf(-0.25);
-    /// assert!(f2 < plain && f1 > 1.0);
+    /// let predicted = 0.9 * f1 * (0.1f64 / 0.81).powf(0.25);
+    /// assert!(f2 < plain && (f2 - predicted).abs() < 1e-12);
     /// ```
     pub fn predictive() -> Self {
         ControllerConfig {

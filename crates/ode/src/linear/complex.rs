@@ -10,10 +10,12 @@ use faer::perm::PermRef;
 use faer::{MatMut, MatRef, Par};
 use num_complex::Complex64;
 
+use super::small::{self, SMALL};
 use super::{Scratch, check_len};
 use crate::LinearError;
 
-/// Dense complex LU, PA = LU with partial pivoting (faer), storage
+/// Dense complex LU, PA = LU with partial pivoting (plain loops up to
+/// n = 16, faer above), storage
 /// allocated in [`new`](Self::new); factor and solve do not allocate. A
 /// zero or non-finite pivot is [`LinearError::Singular`].
 ///
@@ -101,6 +103,18 @@ impl ComplexDenseLu {
     fn factor_stored(&mut self) -> Result<(), LinearError> {
         self.factored = false;
         let n = self.n;
+        if n <= SMALL {
+            return match small::factor(&mut self.lu, n, &mut self.perm) {
+                Ok(()) => {
+                    self.factored = true;
+                    Ok(())
+                }
+                Err(k) => Err(LinearError::Singular {
+                    pivot: k,
+                    magnitude: self.lu[k + k * n].norm(),
+                }),
+            };
+        }
         factor::lu_in_place(
             MatMut::from_column_major_slice_mut(&mut self.lu, n, n),
             &mut self.perm,
@@ -136,6 +150,14 @@ impl ComplexDenseLu {
         }
         for ((w, r), i) in self.work.iter_mut().zip(re.iter()).zip(im.iter()) {
             *w = Complex64::new(*r, *i);
+        }
+        if n <= SMALL {
+            small::solve(&self.lu, n, &self.perm, &mut self.work);
+            for ((w, r), i) in self.work.iter().zip(re.iter_mut()).zip(im.iter_mut()) {
+                *r = w.re;
+                *i = w.im;
+            }
+            return Ok(());
         }
         let perm = PermRef::new_checked(&self.perm, &self.perm_inv, n);
         let lu = MatRef::from_column_major_slice(&self.lu, n, n);

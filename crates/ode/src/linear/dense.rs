@@ -7,11 +7,13 @@ use faer::linalg::lu::partial_pivoting::{factor, solve};
 use faer::perm::PermRef;
 use faer::{MatMut, MatRef, Par};
 
+use super::small::{self, SMALL};
 use super::{LinearOperator, LinearSolver, Scratch, SolveInfo, check_len};
 use crate::LinearError;
 
-/// Dense LU, PA = LU with partial pivoting (faer), O(n³/3) flops to factor and
-/// O(n²) per solve.
+/// Dense LU, PA = LU with partial pivoting, O(n³/3) flops to factor and
+/// O(n²) per solve: plain loops up to n = 16, faer's blocked LU above (a
+/// 2×2 solve through faer cost 40 times the arithmetic).
 ///
 /// The matrix, the pivot permutation and faer's scratch memory are allocated
 /// in [`new`](Self::new); [`factor`](LinearSolver::factor) copies the
@@ -70,6 +72,19 @@ impl DenseLu {
     fn factor_stored(&mut self) -> Result<(), LinearError> {
         self.factored = false;
         let n = self.n;
+        if n <= SMALL {
+            // Plain loops for small n (see `small`); `perm` holds the swaps.
+            return match small::factor(&mut self.lu, n, &mut self.perm) {
+                Ok(()) => {
+                    self.factored = true;
+                    Ok(())
+                }
+                Err(k) => Err(LinearError::Singular {
+                    pivot: k,
+                    magnitude: self.lu[k + k * n].abs(),
+                }),
+            };
+        }
         factor::lu_in_place(
             MatMut::from_column_major_slice_mut(&mut self.lu, n, n),
             &mut self.perm,
@@ -103,6 +118,10 @@ impl DenseLu {
             });
         }
         let n = self.n;
+        if n <= SMALL {
+            small::solve(&self.lu, n, &self.perm, b);
+            return Ok(());
+        }
         let perm = PermRef::new_checked(&self.perm, &self.perm_inv, n);
         let rhs = MatMut::from_column_major_slice_mut(b, n, 1);
         let lu = MatRef::from_column_major_slice(&self.lu, n, n);

@@ -22,6 +22,7 @@
 mod cg;
 mod complex;
 mod dense;
+mod small;
 mod sparse;
 
 pub use cg::{Cg, CgInfo, CgParams, conjugate_gradient};

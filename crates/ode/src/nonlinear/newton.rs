@@ -608,6 +608,20 @@ impl Newton {
         t: f64,
         stats: &mut StepStats,
     ) -> Result<(), OdeError> {
+        if matches!(self.store, Store::Dense(_) | Store::Sparse { .. })
+            && !matches!(self.params.linear, LinearChoice::Cg(_))
+        {
+            // A direct solver uses its factorization only: solve in `b`,
+            // no copies, no difference products to count.
+            crate::error::check_dim("right-hand side", self.n, b.len())?;
+            let op = w_operator!(self, g, c);
+            let solver = self.solver.as_mut().expect("solver set up with the store");
+            solver
+                .solve_in_place(&op, b)
+                .map_err(|e| OdeError::linear(t, e))?;
+            stats.linear_solves += 1;
+            return Ok(());
+        }
         self.delta.copy_from_slice(b);
         let r = self.counting_fd(stats, |nw, st| nw.solve_linear(g, c, st));
         b.copy_from_slice(&self.delta);

@@ -113,6 +113,10 @@ pub struct Radau5 {
     err: Vec<f64>,
     scale: Vec<f64>,
     typical: Vec<f64>,
+    /// (rtol, atol) per component as last seen, and mapped for the
+    /// estimate (see [`map_rtol`]).
+    tol_seen: Vec<(f64, f64)>,
+    tol_mapped: Vec<(f64, f64)>,
     /// η of the last converged iteration and whether the matrices have
     /// changed since.
     eta: f64,
@@ -191,6 +195,8 @@ impl Radau5 {
             err: v(n),
             scale: v(n),
             typical: v(n),
+            tol_seen: vec![(f64::NAN, f64::NAN); n],
+            tol_mapped: vec![(0.0, 0.0); n],
             eta: 1.0,
             eta_valid: false,
             rate: 0.0,
@@ -484,6 +490,18 @@ impl Radau5 {
         self.core.solve_w(&g, c, &mut self.err, self.t0, stats)
     }
 
+    /// RMS of the estimate against the mapped tolerances, scale from y₀ and
+    /// y₁ as every odelab estimate.
+    fn error_norm(&self) -> f64 {
+        let mut acc = 0.0;
+        for i in 0..self.n {
+            let (r, a) = self.tol_mapped[i];
+            let sc = a + r * self.y0[i].abs().max(self.y1[i].abs());
+            acc += (self.err[i] / sc) * (self.err[i] / sc);
+        }
+        (acc / self.n.max(1) as f64).sqrt()
+    }
+
     /// One attempt; `adaptive` carries the tolerances of the error control
     /// (else fixed-step: Newton to the fixed tolerances, no estimate).
     fn compute<S: OdeSystem + ?Sized>(
@@ -497,13 +515,18 @@ impl Radau5 {
         stats: &mut StepStats,
     ) -> Result<f64, Failure> {
         let n = self.n;
-        // RADAU5's tolerances for an order-4 estimate of an order-5 method.
+        // RADAU5's tolerances for an order-4 estimate of an order-5 method,
+        // mapped once per change of the tolerances (a power per component).
         let mut rmin = f64::INFINITY;
         for i in 0..n {
             let (rt, at) = (tol.rtol(i), tol.atol(i));
-            let (rt2, at2) = if adaptive {
+            if adaptive && (rt, at) != self.tol_seen[i] {
+                self.tol_seen[i] = (rt, at);
                 let r = map_rtol(rt);
-                (r, r * at / rt)
+                self.tol_mapped[i] = (r, r * at / rt);
+            }
+            let (rt2, at2) = if adaptive {
+                self.tol_mapped[i]
             } else {
                 (rt, at)
             };
@@ -533,22 +556,12 @@ impl Radau5 {
         }
         // The error norm with the transformed tolerances, scale from y₀ and
         // y₁ as every odelab estimate.
-        let norm = |e: &[f64], y0: &[f64], y1: &[f64]| {
-            let mut acc = 0.0;
-            for i in 0..e.len() {
-                let (rt, at) = (tol.rtol(i), tol.atol(i));
-                let r = map_rtol(rt);
-                let sc = r * at / rt + r * y0[i].abs().max(y1[i].abs());
-                acc += (e[i] / sc) * (e[i] / sc);
-            }
-            (acc / e.len().max(1) as f64).sqrt()
-        };
         self.estimate(sys, h, false, stats)
             .map_err(Failure::Stage)?;
-        let mut err = norm(&self.err, &self.y0, &self.y1);
+        let mut err = self.error_norm();
         if err >= 1.0 && (self.first || self.rejected_last) {
             self.estimate(sys, h, true, stats).map_err(Failure::Stage)?;
-            err = norm(&self.err, &self.y0, &self.y1);
+            err = self.error_norm();
         }
         Ok(if err.is_finite() { err } else { f64::INFINITY })
     }

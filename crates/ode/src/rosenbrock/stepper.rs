@@ -103,6 +103,9 @@ pub struct Rosenbrock {
     jac_here: bool,
     /// Stage i has the argument and time of stage i − 1: reuse its f.
     same_as_prev: Vec<bool>,
+    /// aᵢⱼ and γCᵢⱼ, row-major s×s.
+    coef_a: Vec<f64>,
+    coef_gc: Vec<f64>,
     /// The dense-output coefficients kⱼ = ΣᵢHⱼᵢuᵢ, row-major.
     dense_k: Vec<f64>,
     dense_ready: bool,
@@ -181,6 +184,10 @@ impl Rosenbrock {
             h: 0.0,
             jac_here: false,
             same_as_prev,
+            coef_a: (0..s * s).map(|k| tableau.a(k / s, k % s)).collect(),
+            coef_gc: (0..s * s)
+                .map(|k| tableau.gamma() * tableau.c(k / s, k % s))
+                .collect(),
             dense_k: vec![0.0; rows * n],
             dense_ready: false,
             accepted: false,
@@ -312,18 +319,26 @@ impl Rosenbrock {
         let s = self.tab.stages();
         for i in 0..s {
             let tau = t + self.tab.nodes()[i] * dt;
+            // One pass over the components for both sums of the stage,
+            // Σⱼ aᵢⱼuⱼ (its argument) and Σⱼ γCᵢⱼuⱼ (c·ΣCᵢⱼuⱼ/h with
+            // c = hγ): for the small systems of the stiff test set the
+            // per-(i, j) loop set-up cost more than the arithmetic.
+            let ar = &self.coef_a[i * s..i * s + i];
+            let cr = &self.coef_gc[i * s..i * s + i];
+            let done = &self.u[..i * n];
+            for p in 0..n {
+                let (mut sa, mut sc) = (0.0, 0.0);
+                for j in 0..i {
+                    let uj = done[j * n + p];
+                    sa += ar[j] * uj;
+                    sc += cr[j] * uj;
+                }
+                self.arg[p] = self.y0[p] + sa;
+                self.rhs[p] = sc;
+            }
             if i == 0 {
                 self.fi.copy_from_slice(&self.f0);
             } else if !self.same_as_prev[i] {
-                self.arg.copy_from_slice(&self.y0);
-                for j in 0..i {
-                    let a = self.tab.a(i, j);
-                    if a != 0.0 {
-                        for (x, uj) in self.arg.iter_mut().zip(&self.u[j * n..(j + 1) * n]) {
-                            *x += a * uj;
-                        }
-                    }
-                }
                 sys.rhs(tau, &self.arg, &mut self.fi);
                 stats.rhs_evals += 1;
                 if let Some(k) = self.fi.iter().position(|v| !v.is_finite()) {
@@ -336,36 +351,22 @@ impl Rosenbrock {
             }
             let gt = self.tab.time_coefficients()[i] * dt;
             for ((r, f), ft) in self.rhs.iter_mut().zip(&self.fi).zip(&self.ft) {
-                *r = c * (f + gt * ft);
-            }
-            for j in 0..i {
-                let cij = self.tab.c(i, j);
-                if cij != 0.0 {
-                    let w = c * cij / dt;
-                    for (r, uj) in self.rhs.iter_mut().zip(&self.u[j * n..(j + 1) * n]) {
-                        *r += w * uj;
-                    }
-                }
+                *r += c * (f + gt * ft);
             }
             let g = OdeStage { sys, t: tau };
             self.core.solve_w(&g, c, &mut self.rhs, t, stats)?;
             self.u[i * n..(i + 1) * n].copy_from_slice(&self.rhs);
         }
-        self.y1.copy_from_slice(&self.y0);
-        self.err.fill(0.0);
-        for i in 0..s {
-            let (m, e) = (self.tab.m()[i], self.tab.error_weights()[i]);
-            let ui = &self.u[i * n..(i + 1) * n];
-            if m != 0.0 {
-                for (y, u) in self.y1.iter_mut().zip(ui) {
-                    *y += m * u;
-                }
+        let (m, e) = (self.tab.m(), self.tab.error_weights());
+        for p in 0..n {
+            let (mut sy, mut se) = (0.0, 0.0);
+            for q in 0..s {
+                let u = self.u[q * n + p];
+                sy += m[q] * u;
+                se += e[q] * u;
             }
-            if e != 0.0 {
-                for (r, u) in self.err.iter_mut().zip(ui) {
-                    *r += e * u;
-                }
-            }
+            self.y1[p] = self.y0[p] + sy;
+            self.err[p] = se;
         }
         if let Some(k) = self.y1.iter().position(|v| !v.is_finite()) {
             return Err(OdeError::NonFinite {
