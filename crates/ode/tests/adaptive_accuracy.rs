@@ -4,7 +4,7 @@
 use ode::adaptive::{AdaptiveStepper, EmbeddedRk, Tolerances};
 use ode::fit::loglog_slope as slope;
 use ode::problems::{HarmonicOscillator, Kepler, Problem};
-use ode::solve::{Output, Scheme, SolveOptions, solve, solve_adaptive};
+use ode::solve::{Ivp, Output, Scheme, SolveOptions, solve_adaptive};
 use ode::{Catalog, Counted, OdeError, OdeSystem};
 
 fn max_abs_err(p: &dyn Problem, t: f64, y: &[f64]) -> f64 {
@@ -30,17 +30,14 @@ fn errors(id: &str) -> Vec<f64> {
                 output: Output::Final,
                 ..Default::default()
             };
-            let s = solve(
-                &cat,
-                id,
-                &Scheme::adaptive(tol, tol),
-                &p,
-                0.0,
-                t1,
-                &p.y0(),
-                &opts,
-            )
-            .unwrap();
+            let s = cat
+                .solve(
+                    &Ivp::new(&p, (0.0, t1), &p.y0()),
+                    id,
+                    Scheme::adaptive(tol, tol),
+                    &opts,
+                )
+                .unwrap();
             max_abs_err(&p, t1, &s.y_end)
         })
         .collect()
@@ -72,17 +69,14 @@ fn higher_order_is_cheaper_at_tight_tolerance() {
     let cat = Catalog::standard();
     let p = Kepler::new(0.5);
     let evals = |id| {
-        let s = solve(
-            &cat,
-            id,
-            &Scheme::adaptive(1e-10, 1e-10),
-            &p,
-            0.0,
-            std::f64::consts::TAU,
-            &p.y0(),
-            &SolveOptions::default(),
-        )
-        .unwrap();
+        let s = cat
+            .solve(
+                &Ivp::new(&p, (0.0, std::f64::consts::TAU), &p.y0()),
+                id,
+                Scheme::adaptive(1e-10, 1e-10),
+                &SolveOptions::default(),
+            )
+            .unwrap();
         s.stats.work.rhs_evals
     };
     let (a, b, c) = (evals("bs3"), evals("dopri5"), evals("dop853"));
@@ -142,10 +136,7 @@ fn fsal_saves_one_evaluation_per_step() {
         let tol = Tolerances::new(1e-7, 1e-7, 4).unwrap();
         let s = solve_adaptive(
             &mut m,
-            &counted,
-            0.0,
-            6.0,
-            &p.y0(),
+            &Ivp::new(&counted, (0.0, 6.0), &p.y0()),
             &tol,
             &SolveOptions::default(),
         )
@@ -178,7 +169,13 @@ fn each_bad_option_returns_its_error() {
     let p = Kepler::new(0.5);
     let y0 = p.y0();
     let run = |scheme: &Scheme, opts: &SolveOptions<'_>| {
-        solve(&cat, "dopri5", scheme, &p, 0.0, 1.0, &y0, opts)
+        cat.solve(
+            &Ivp::new(&p, (0.0, 1.0), &y0),
+            "dopri5",
+            scheme.clone(),
+            opts,
+        )
+        .map_err(|e| e.error)
     };
     let d = SolveOptions::default();
     let opt_name = |r: Result<_, OdeError>| match r {
@@ -248,55 +245,72 @@ fn each_bad_option_returns_its_error() {
         "safety"
     );
     assert!(matches!(
-        solve(&cat, "dopri5", &ok, &p, 1.0, 0.0, &y0, &d),
+        cat.solve(&Ivp::new(&p, (1.0, 0.0), &y0), "dopri5", ok.clone(), &d)
+            .map_err(|e| e.error),
         Err(OdeError::InvalidInterval { .. })
     ));
     assert!(matches!(
-        solve(&cat, "dopri5", &ok, &p, 0.0, 1.0, &y0[..3], &d),
+        cat.solve(
+            &Ivp::new(&p, (0.0, 1.0), &y0[..3]),
+            "dopri5",
+            ok.clone(),
+            &d
+        )
+        .map_err(|e| e.error),
         Err(OdeError::DimensionMismatch { .. })
     ));
     assert!(matches!(
-        solve(
-            &cat,
+        cat.solve(
+            &Ivp::new(&p, (0.0, 1.0), &[f64::NAN, 0.0, 0.0, 1.0]),
             "dopri5",
-            &ok,
-            &p,
-            0.0,
-            1.0,
-            &[f64::NAN, 0.0, 0.0, 1.0],
+            ok.clone(),
             &d
-        ),
+        )
+        .map_err(|e| e.error),
         Err(OdeError::NonFinite { .. })
     ));
     assert!(matches!(
-        solve(&cat, "rk4", &ok, &p, 0.0, 1.0, &y0, &d),
+        cat.solve(&Ivp::new(&p, (0.0, 1.0), &y0), "rk4", ok.clone(), &d)
+            .map_err(|e| e.error),
         Err(OdeError::Unsupported { .. })
     ));
     assert!(matches!(
-        solve(&cat, "nope", &ok, &p, 0.0, 1.0, &y0, &d),
+        cat.solve(&Ivp::new(&p, (0.0, 1.0), &y0), "nope", ok.clone(), &d)
+            .map_err(|e| e.error),
         Err(OdeError::UnknownMethod { .. })
     ));
     assert!(matches!(
-        solve(&cat, "rk4", &Scheme::fixed(0.0), &p, 0.0, 1.0, &y0, &d),
+        cat.solve(
+            &Ivp::new(&p, (0.0, 1.0), &y0),
+            "rk4",
+            Scheme::fixed(0.0),
+            &d
+        )
+        .map_err(|e| e.error),
         Err(OdeError::InvalidStep { .. })
     ));
     // The step budget.
     let tight = Scheme::adaptive(1e-10, 1e-10);
     assert!(matches!(
-        solve(
-            &cat,
+        cat.solve(
+            &Ivp::new(&p, (0.0, 1.0), &y0),
             "dopri5",
-            &tight,
-            &p,
-            0.0,
-            1.0,
-            &y0,
+            tight.clone(),
             &with(|o| o.max_steps = 5)
-        ),
+        )
+        .map_err(|e| e.error),
         Err(OdeError::TooManySteps { max_steps: 5, .. })
     ));
     // Step-size collapse at a blow-up, reported with where it happened.
-    match solve(&cat, "dopri5", &ok, &Blowup, 0.0, 2.0, &[1.0], &d) {
+    match cat
+        .solve(
+            &Ivp::new(&Blowup, (0.0, 2.0), &[1.0]),
+            "dopri5",
+            ok.clone(),
+            &d,
+        )
+        .map_err(|e| e.error)
+    {
         Err(OdeError::StepSizeUnderflow { t, dt }) => {
             assert!((t - 1.0).abs() < 1e-3 && dt < 1e-13, "t = {t}, dt = {dt:e}");
         }
@@ -329,7 +343,14 @@ fn fixed_step_orders_of_the_adaptive_ids() {
                     output: Output::Final,
                     ..Default::default()
                 };
-                let s = solve(&cat, id, &Scheme::fixed(dt), &p, 0.0, t1, &p.y0(), &opts).unwrap();
+                let s = cat
+                    .solve(
+                        &Ivp::new(&p, (0.0, t1), &p.y0()),
+                        id,
+                        Scheme::fixed(dt),
+                        &opts,
+                    )
+                    .unwrap();
                 max_abs_err(&p, t1, &s.y_end)
             })
             .collect();
@@ -343,13 +364,19 @@ fn fixed_step_orders_of_the_adaptive_ids() {
 
 /// Tolerance proportionality of the adaptive stiff method. `trbdf2`
 /// controls a local error estimate of order 3 (‖e‖ ∝ Δt³) and advances a
-/// second-order solution, so Δt ∝ tol^(1/3) and the global error ∝ Δt² ∝
-/// tol^(2/3): the rate its order predicts is 2/3, not 1. Claims tested on
-/// the harmonic oscillator x'' = −x over [0, 10] (exact solution), rtol =
-/// atol = 1e-3 … 1e-10: the fitted slope is 2/3 ± 0.1, and the error stays
-/// below 20·tol^(2/3) (a stated bound; the constant measured was ≈ 1).
+/// second-order solution, so with plain error-per-step control Δt ∝
+/// tol^(1/3) and the global error ∝ Δt² ∝ tol^(2/3). Below
+/// `TRBDF2_PROPORTIONAL_BELOW` (10⁻⁷) it tightens its local test by
+/// (10⁻⁷/tol)^(1/2), which makes Δt ∝ tol^(1/2) and the global error ∝ tol.
+/// Claims tested on the harmonic oscillator x'' = −x over [0, 10] (exact
+/// solution), rtol = atol = 1e-3 … 1e-10: the fitted slope is 2/3 ± 0.1 over
+/// 1e-3 … 1e-7 and 1 ± 0.1 over 1e-7 … 1e-10, and the error stays below
+/// 20·tol^(2/3) above 1e-7 and below the proportional continuation of that
+/// bound, 20·(1e-7)^(2/3)·tol/1e-7, under it (a stated bound; the constant
+/// measured was ≈ 1).
 #[test]
-fn trbdf2_error_follows_tolerance_to_the_two_thirds() {
+fn trbdf2_error_follows_tolerance_to_the_two_thirds_then_proportionally() {
+    let r = ode::adaptive::TRBDF2_PROPORTIONAL_BELOW;
     let cat = Catalog::standard();
     let p = HarmonicOscillator::new(1.0);
     let t1 = 10.0;
@@ -360,27 +387,35 @@ fn trbdf2_error_follows_tolerance_to_the_two_thirds() {
                 output: Output::Final,
                 ..Default::default()
             };
-            let s = solve(
-                &cat,
-                "trbdf2",
-                &Scheme::adaptive(tol, tol),
-                &p,
-                0.0,
-                t1,
-                &p.y0(),
-                &opts,
-            )
-            .unwrap();
+            let s = cat
+                .solve(
+                    &Ivp::new(&p, (0.0, t1), &p.y0()),
+                    "trbdf2",
+                    Scheme::adaptive(tol, tol),
+                    &opts,
+                )
+                .unwrap();
             max_abs_err(&p, t1, &s.y_end)
         })
         .collect();
-    let k = slope(&TOLS, &e);
-    assert!((k - 2.0 / 3.0).abs() < 0.1, "trbdf2: slope {k} ({e:?})");
+    let split = TOLS.iter().position(|&t| t == r).expect("1e-7 in TOLS");
+    let plain = slope(&TOLS[..=split], &e[..=split]);
+    assert!(
+        (plain - 2.0 / 3.0).abs() < 0.1,
+        "trbdf2: slope {plain} above 1e-7 ({e:?})"
+    );
+    let proportional = slope(&TOLS[split..], &e[split..]);
+    assert!(
+        (proportional - 1.0).abs() < 0.1,
+        "trbdf2: slope {proportional} below 1e-7 ({e:?})"
+    );
     for (err, tol) in e.iter().zip(&TOLS) {
-        assert!(
-            *err < 20.0 * tol.powf(2.0 / 3.0),
-            "trbdf2: error {err:e} at tol {tol:e}"
-        );
+        let bound = if *tol >= r {
+            20.0 * tol.powf(2.0 / 3.0)
+        } else {
+            20.0 * r.powf(2.0 / 3.0) * tol / r
+        };
+        assert!(*err < bound, "trbdf2: error {err:e} at tol {tol:e}");
     }
 }
 

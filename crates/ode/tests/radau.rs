@@ -16,8 +16,8 @@ use ode::problems::{
     WithoutJacobian,
 };
 use ode::radau::Radau5;
-use ode::solve::{Output, Scheme, SolveOptions, solve, solve_adaptive};
 use ode::{Catalog, Complex64, Method, OdeError, OdeSystem, Stepper};
+use ode::{Ivp, Output, Scheme, SolveOptions, solve_adaptive};
 use stiff_refs::tol_error;
 
 fn final_opts() -> SolveOptions<'static> {
@@ -201,17 +201,14 @@ fn stiff_set_within_ten_tol() {
                         controller,
                         ..final_opts()
                     };
-                    let s = solve(
-                        &cat,
-                        "radau5",
-                        &Scheme::adaptive(rtol, atol),
-                        c.sys.as_ref(),
-                        0.0,
-                        c.t1,
-                        &c.y0,
-                        &opts,
-                    )
-                    .unwrap_or_else(|e| panic!("{} at {rtol:e}: {e}", c.name));
+                    let s = cat
+                        .solve(
+                            &Ivp::new(c.sys.as_ref(), (0.0, c.t1), &c.y0),
+                            "radau5",
+                            Scheme::adaptive(rtol, atol),
+                            &opts,
+                        )
+                        .unwrap_or_else(|e| panic!("{} at {rtol:e}: {e}", c.name));
                     let e = tol_error(&s.y_end, c.reference, rtol, atol);
                     assert!(
                         e <= 10.0,
@@ -274,7 +271,13 @@ fn jacobian_and_factorizations_are_reused() {
     let tol = Tolerances::new(1e-6, 1e-10, 3).unwrap();
     let run = |sys: &dyn OdeSystem| {
         let mut m = Radau5::new(3);
-        solve_adaptive(&mut m, sys, 0.0, 1e5, &[1.0, 0.0, 0.0], &tol, &final_opts()).unwrap()
+        solve_adaptive(
+            &mut m,
+            &Ivp::new(sys, (0.0, 1e5), &[1.0, 0.0, 0.0]),
+            &tol,
+            &final_opts(),
+        )
+        .unwrap()
     };
     let a = run(&Robertson);
     let f = run(&WithoutJacobian(Robertson));
@@ -299,8 +302,20 @@ fn sparse_lu_matches_dense_and_cg_is_refused() {
     let tol = Tolerances::new(1e-7, 1e-9, p.dim()).unwrap();
     let mut dense = Radau5::new(p.dim());
     let mut sparse = Radau5::with_linear(p.dim(), LinearChoice::SparseLu).unwrap();
-    let a = solve_adaptive(&mut dense, &p, 0.0, 2.0, &p.y0(), &tol, &final_opts()).unwrap();
-    let b = solve_adaptive(&mut sparse, &p, 0.0, 2.0, &p.y0(), &tol, &final_opts()).unwrap();
+    let a = solve_adaptive(
+        &mut dense,
+        &Ivp::new(&p, (0.0, 2.0), &p.y0()),
+        &tol,
+        &final_opts(),
+    )
+    .unwrap();
+    let b = solve_adaptive(
+        &mut sparse,
+        &Ivp::new(&p, (0.0, 2.0), &p.y0()),
+        &tol,
+        &final_opts(),
+    )
+    .unwrap();
     assert_eq!(sparse.linear_solver_name(), "sparse_lu");
     let d = a
         .y_end
@@ -335,7 +350,14 @@ fn events_on_the_collocation_polynomial() {
             events: vec![Event::new(|_t, y: &[f64]| y[0] - 0.5).direction(Direction::Falling)],
             ..Default::default()
         };
-        let s = solve(&cat, "radau5", &scheme, &Decay, 0.0, 3.0, &[1.0], &opts).unwrap();
+        let s = cat
+            .solve(
+                &Ivp::new(&Decay, (0.0, 3.0), &[1.0]),
+                "radau5",
+                scheme,
+                &opts,
+            )
+            .unwrap();
         assert_eq!(s.events.len(), 1);
         assert!(
             (s.events[0].t - 2f64.ln()).abs() < 1e-7,
@@ -351,17 +373,14 @@ fn events_on_the_collocation_polynomial() {
             output: Output::Final,
             ..Default::default()
         };
-        let s = solve(
-            &cat,
-            "radau5",
-            &Scheme::adaptive(rtol, rtol),
-            &vdp,
-            0.0,
-            2000.0,
-            &vdp.y0(),
-            &opts,
-        )
-        .unwrap();
+        let s = cat
+            .solve(
+                &Ivp::new(&vdp, (0.0, 2000.0), &vdp.y0()),
+                "radau5",
+                Scheme::adaptive(rtol, rtol),
+                &opts,
+            )
+            .unwrap();
         s.events[0].t
     };
     let (loose, tight) = (first_zero(1e-6), first_zero(1e-11));
@@ -389,18 +408,18 @@ fn errors_name_their_cause() {
         h0: Some(1e-3),
         ..final_opts()
     };
-    let e = solve(
-        &cat,
-        "radau5",
-        &Scheme::adaptive(1e-6, 1e-6),
-        &Bad,
-        0.0,
-        1.0,
-        &[1.0, 1.0, 1.0],
-        &opts,
-    )
-    .unwrap_err();
-    assert!(matches!(e, OdeError::NonFinite { index: 2, .. }), "{e}");
+    let e = cat
+        .solve(
+            &Ivp::new(&Bad, (0.0, 1.0), &[1.0, 1.0, 1.0]),
+            "radau5",
+            Scheme::adaptive(1e-6, 1e-6),
+            &opts,
+        )
+        .unwrap_err();
+    assert!(
+        matches!(e.error, OdeError::NonFinite { index: 2, .. }),
+        "{e}"
+    );
     let mut m = Radau5::new(3);
     let mut y = [1.0, 1.0, 1.0];
     assert!(Stepper::<dyn OdeSystem>::step(&mut m, &Bad, 0.0, 0.1, &mut y).is_err());

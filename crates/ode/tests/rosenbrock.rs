@@ -17,8 +17,8 @@ use ode::problems::{
     VanDerPol, WithoutJacobian,
 };
 use ode::rosenbrock::{Rosenbrock, RosenbrockTableau, rodas4, rodas5p, ros3p};
-use ode::solve::{Output, Scheme, SolveOptions, solve, solve_adaptive};
 use ode::{Catalog, Complex64, Method, OdeError, OdeSystem, Stepper, Tableau};
+use ode::{Ivp, Output, Scheme, SolveOptions, solve_adaptive};
 use stiff_refs::tol_error;
 
 fn final_opts() -> SolveOptions<'static> {
@@ -80,6 +80,7 @@ fn fitted_order(m: &mut Rosenbrock, p: &dyn Problem, n0: usize) -> f64 {
 fn fitted_orders_are_five_and_four() {
     let ric = RiccatiManufactured;
     let kep = Kepler::new(0.5);
+    #[allow(clippy::type_complexity)]
     let cases: [(fn(usize) -> Rosenbrock, f64, &dyn Problem, usize); 3] = [
         (Rosenbrock::rodas5p, 5.0, &ric, 64),
         (Rosenbrock::rodas5p, 5.0, &kep, 1600),
@@ -265,14 +266,10 @@ fn stiff_set_within_ten_tol() {
             for &rtol in tols {
                 let atol = a.atol_factor * rtol;
                 let run = |c: &Case| {
-                    solve(
-                        &cat,
+                    cat.solve(
+                        &Ivp::new(c.sys.as_ref(), (0.0, c.t1), &c.y0),
                         id,
-                        &Scheme::adaptive(rtol, atol),
-                        c.sys.as_ref(),
-                        0.0,
-                        c.t1,
-                        &c.y0,
+                        Scheme::adaptive(rtol, atol),
                         &final_opts(),
                     )
                     .unwrap_or_else(|e| panic!("{id} on {} at {rtol:e}: {e}", c.name))
@@ -308,7 +305,13 @@ fn forward_differences_would_cost_steps() {
             ..NewtonParams::default()
         };
         let mut m = Rosenbrock::with_params(rodas5p(), 3, params).unwrap();
-        let s = solve_adaptive(&mut m, &p, 0.0, 1e11, &p.y0(), &tol, &final_opts()).unwrap();
+        let s = solve_adaptive(
+            &mut m,
+            &Ivp::new(&p, (0.0, 1e11), &p.y0()),
+            &tol,
+            &final_opts(),
+        )
+        .unwrap();
         s.stats.accepted as f64
     };
     let (fwd, central) = (steps(FdScheme::Forward), steps(FdScheme::Central));
@@ -382,17 +385,14 @@ fn events_are_located_on_the_dense_output() {
             ],
             ..Default::default()
         };
-        let s = solve(
-            &cat,
-            id,
-            &Scheme::adaptive(1e-8, 1e-10),
-            &Decay,
-            0.0,
-            5.0,
-            &[1.0],
-            &opts,
-        )
-        .unwrap();
+        let s = cat
+            .solve(
+                &Ivp::new(&Decay, (0.0, 5.0), &[1.0]),
+                id,
+                Scheme::adaptive(1e-8, 1e-10),
+                &opts,
+            )
+            .unwrap();
         assert_eq!(s.events.len(), 1, "{id}");
         assert!(
             (s.events[0].t - 2f64.ln()).abs() < 1e-7,
@@ -420,8 +420,20 @@ fn sparse_and_cg_match_dense() {
         let tol = Tolerances::new(1e-6, 1e-8, p.dim()).unwrap();
         let mut dense = Rosenbrock::rodas5p(p.dim());
         let mut other = Rosenbrock::with_linear(rodas5p(), p.dim(), linear).unwrap();
-        let a = solve_adaptive(&mut dense, p, 0.0, t1, &p.y0(), &tol, &final_opts()).unwrap();
-        let o = solve_adaptive(&mut other, p, 0.0, t1, &p.y0(), &tol, &final_opts()).unwrap();
+        let a = solve_adaptive(
+            &mut dense,
+            &Ivp::new(p, (0.0, t1), &p.y0()),
+            &tol,
+            &final_opts(),
+        )
+        .unwrap();
+        let o = solve_adaptive(
+            &mut other,
+            &Ivp::new(p, (0.0, t1), &p.y0()),
+            &tol,
+            &final_opts(),
+        )
+        .unwrap();
         assert_ne!(other.linear_solver_name(), "dense_lu");
         let d = a
             .y_end
@@ -455,18 +467,18 @@ fn errors_name_their_cause() {
         }
     }
     let cat = Catalog::standard();
-    let e = solve(
-        &cat,
-        "rodas5p",
-        &Scheme::adaptive(1e-6, 1e-6),
-        &Bad,
-        0.0,
-        1.0,
-        &[1.0, 1.0],
-        &final_opts(),
-    )
-    .unwrap_err();
-    assert!(matches!(e, OdeError::NonFinite { index: 1, .. }), "{e}");
+    let e = cat
+        .solve(
+            &Ivp::new(&Bad, (0.0, 1.0), &[1.0, 1.0]),
+            "rodas5p",
+            Scheme::adaptive(1e-6, 1e-6),
+            &final_opts(),
+        )
+        .unwrap_err();
+    assert!(
+        matches!(e.error, OdeError::NonFinite { index: 1, .. }),
+        "{e}"
+    );
     struct Growth;
     impl OdeSystem for Growth {
         fn dim(&self) -> usize {
@@ -512,7 +524,13 @@ fn why_rodas4_and_not_ros3p() {
     let tol = Tolerances::new(1e-6, 1e-6, 3).unwrap();
     let run = |tab: RosenbrockTableau| {
         let mut m = Rosenbrock::new(tab, 3);
-        solve_adaptive(&mut m, &p, 0.0, 360.0, &p.y0(), &tol, &final_opts()).unwrap()
+        solve_adaptive(
+            &mut m,
+            &Ivp::new(&p, (0.0, 360.0), &p.y0()),
+            &tol,
+            &final_opts(),
+        )
+        .unwrap()
     };
     let e3 = tol_error(&run(ros3p()).y_end, &stiff_refs::OREGONATOR, 1e-6, 1e-6);
     let e4 = tol_error(&run(rodas4()).y_end, &stiff_refs::OREGONATOR, 1e-6, 1e-6);
@@ -522,7 +540,13 @@ fn why_rodas4_and_not_ros3p() {
     let tol = Tolerances::new(1e-4, 1e-4, 64).unwrap();
     let steps = |tab: RosenbrockTableau| {
         let mut m = Rosenbrock::new(tab, 64);
-        let s = solve_adaptive(&mut m, &b, 0.0, 10.0, &b.y0(), &tol, &final_opts()).unwrap();
+        let s = solve_adaptive(
+            &mut m,
+            &Ivp::new(&b, (0.0, 10.0), &b.y0()),
+            &tol,
+            &final_opts(),
+        )
+        .unwrap();
         assert!(tol_error(&s.y_end, &stiff_refs::BRUSSELATOR_32, 1e-4, 1e-4) < 10.0);
         s.stats.accepted as f64
     };

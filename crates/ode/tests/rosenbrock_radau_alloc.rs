@@ -10,14 +10,14 @@
 mod counting_alloc;
 
 use counting_alloc::allocations_in;
-use ode::adaptive::{AdaptiveStepper, Event, Tolerances};
+use ode::adaptive::{AdaptiveStepper, Event, Guarded, Tolerances};
 use ode::linear::CgParams;
 use ode::nonlinear::LinearChoice;
 use ode::problems::{Brusselator1d, Heat1d, Problem, Robertson, VanDerPol, WithoutJacobian};
 use ode::radau::Radau5;
 use ode::rosenbrock::{Rosenbrock, rodas4, rodas5p};
-use ode::solve::{Output, SolveOptions, solve_adaptive};
-use ode::{OdeSystem, StepStats, Stepper};
+use ode::{Ivp, Output, SolveOptions, solve_adaptive};
+use ode::{Method, OdeSystem, StepStats, Stepper};
 
 #[global_allocator]
 static GLOBAL: counting_alloc::Counting = counting_alloc::Counting;
@@ -53,6 +53,7 @@ fn fixed_steps_do_not_allocate() {
     let heat: &'static Heat1d = Box::leak(Box::new(Heat1d::new(40)));
     let cg = LinearChoice::Cg(CgParams::default());
     // (system, y₀, t₀, Δt, linear solver)
+    #[allow(clippy::type_complexity)]
     let cases: [(&'static dyn Problem, Vec<f64>, f64, f64, LinearChoice); 5] = [
         (vdp, vdp.y0(), 0.0, 1e-3, LinearChoice::DenseLu),
         (
@@ -95,7 +96,10 @@ fn fixed_steps_do_not_allocate() {
 
 /// Allocations and attempted steps of one adaptive Robertson solve over
 /// [0, 10⁵] with an event and output times.
-fn robertson(m: &mut dyn AdaptiveStepper<dyn OdeSystem>, rtol: f64) -> (u64, u64) {
+fn robertson<A: for<'s> AdaptiveStepper<Guarded<'s, Robertson>> + Method>(
+    m: &mut A,
+    rtol: f64,
+) -> (u64, u64) {
     let p = Robertson;
     let tol = Tolerances::new(rtol, 1e-4 * rtol, 3).unwrap();
     let before = counting_alloc::allocs();
@@ -104,7 +108,7 @@ fn robertson(m: &mut dyn AdaptiveStepper<dyn OdeSystem>, rtol: f64) -> (u64, u64
         events: vec![Event::new(|_t, y: &[f64]| y[0] - 0.5)],
         ..Default::default()
     };
-    let s = solve_adaptive(m, &p, 0.0, 1e5, &p.y0(), &tol, &opts).unwrap();
+    let s = solve_adaptive(m, &Ivp::new(&p, (0.0, 1e5), &p.y0()), &tol, &opts).unwrap();
     assert_eq!(s.events.len(), 1);
     let n = counting_alloc::allocs() - before;
     (n, s.stats.accepted + s.stats.rejected)
@@ -112,26 +116,25 @@ fn robertson(m: &mut dyn AdaptiveStepper<dyn OdeSystem>, rtol: f64) -> (u64, u64
 
 #[test]
 fn adaptive_allocations_do_not_grow_with_the_step_count() {
-    let mut ms: Vec<Box<dyn AdaptiveStepper<dyn OdeSystem>>> = vec![
-        Box::new(Rosenbrock::rodas5p(3)),
-        Box::new(Rosenbrock::rodas4(3)),
-        Box::new(Radau5::new(3)),
-    ];
-    for m in &mut ms {
-        // Warm-up solve (the first complex factorization sets its solver up).
-        robertson(m.as_mut(), 1e-4);
-        let (loose, n_loose) = robertson(m.as_mut(), 1e-4);
-        let (tight, n_tight) = robertson(m.as_mut(), 1e-9);
-        assert!(
-            n_tight > 4 * n_loose,
-            "{}: {n_tight} vs {n_loose} steps",
-            m.id()
-        );
-        assert_eq!(
-            loose,
-            tight,
-            "{}: allocations grew with the step count",
-            m.id()
-        );
-    }
+    check(&mut Rosenbrock::rodas5p(3));
+    check(&mut Rosenbrock::rodas4(3));
+    check(&mut Radau5::new(3));
+}
+
+fn check<A: for<'s> AdaptiveStepper<Guarded<'s, Robertson>> + Method>(m: &mut A) {
+    // Warm-up solve (the first complex factorization sets its solver up).
+    robertson(m, 1e-4);
+    let (loose, n_loose) = robertson(m, 1e-4);
+    let (tight, n_tight) = robertson(m, 1e-9);
+    assert!(
+        n_tight > 4 * n_loose,
+        "{}: {n_tight} vs {n_loose} steps",
+        m.id()
+    );
+    assert_eq!(
+        loose,
+        tight,
+        "{}: allocations grew with the step count",
+        m.id()
+    );
 }

@@ -15,7 +15,7 @@ use super::{Scratch, check_len};
 use crate::LinearError;
 
 /// Dense complex LU, PA = LU with partial pivoting (plain loops up to
-/// n = 16, faer above), storage
+/// n = 12, faer above), storage
 /// allocated in [`new`](Self::new); factor and solve do not allocate. A
 /// zero or non-finite pivot is [`LinearError::Singular`].
 ///

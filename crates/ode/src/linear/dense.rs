@@ -12,8 +12,8 @@ use super::{LinearOperator, LinearSolver, Scratch, SolveInfo, check_len};
 use crate::LinearError;
 
 /// Dense LU, PA = LU with partial pivoting, O(n³/3) flops to factor and
-/// O(n²) per solve: plain loops up to n = 16, faer's blocked LU above (a
-/// 2×2 solve through faer cost 40 times the arithmetic).
+/// O(n²) per solve: plain loops up to n = 12 (the `small` kernels shared
+/// with [`super::ComplexDenseLu`]), faer's blocked LU above.
 ///
 /// The matrix, the pivot permutation and faer's scratch memory are allocated
 /// in [`new`](Self::new); [`factor`](LinearSolver::factor) copies the

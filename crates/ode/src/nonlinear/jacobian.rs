@@ -253,7 +253,10 @@ pub(crate) fn fd_jvp<G: StageFunction + ?Sized>(
 /// (a forward difference's √ε left Rodas4 a floor at 3·10⁻¹² on the
 /// manufactured Riccati problem, where its order-4 fit then read 3.7).
 /// `f0` must be f(t, y) evaluated at exactly this point; `work` is
-/// scratch. Returns the evaluations spent (1 or 2); a non-finite entry is
+/// scratch. Returns the evaluations spent (1 or 2). An f that is not
+/// finite at t ± δ (from the finite y) is [`OdeError::NonFinite`] naming
+/// that time and component, as for any evaluation of f (no step from t can
+/// get past it); a finite f whose difference is not finite is
 /// [`OdeError::NonFiniteJacobian`] with `column` = n (the time column).
 ///
 /// ```
@@ -281,7 +284,18 @@ pub fn fd_time_derivative<S: OdeSystem + ?Sized>(
 ) -> Result<u64, OdeError> {
     let d = CENTRAL_STEP * t.abs().max(1.0);
     let (up, down) = (t + d, t - d);
+    let non_finite = |tt: f64, v: &[f64]| {
+        let index = v.iter().position(|x| !x.is_finite()).unwrap_or(0);
+        OdeError::NonFinite {
+            t: tt,
+            index,
+            value: v[index],
+        }
+    };
     sys.rhs(up, y, out);
+    if !crate::explicit::kernels::all_finite(out) {
+        return Err(non_finite(up, out));
+    }
     let same = out
         .iter()
         .zip(f0)
@@ -292,6 +306,9 @@ pub fn fd_time_derivative<S: OdeSystem + ?Sized>(
         1
     } else {
         sys.rhs(down, y, work);
+        if !crate::explicit::kernels::all_finite(&work[..y.len()]) {
+            return Err(non_finite(down, &work[..y.len()]));
+        }
         let width = up - down;
         for (o, w) in out.iter_mut().zip(work.iter()) {
             *o = (*o - w) / width;

@@ -203,6 +203,10 @@ macro_rules! w_operator {
     };
 }
 
+/// η = θ/(1 − θ) assumed for a first iteration with a kept J and no rate
+/// measured with the current W (θ = 0.99).
+const ETA_UNKNOWN: f64 = 100.0;
+
 /// How a stage solve is judged converged.
 #[derive(Debug, Clone, Copy)]
 pub struct Convergence<'a> {
@@ -707,19 +711,23 @@ impl Newton {
         // with the same W (Hairer's η^0.8); with a new J or c, or full
         // Newton's quadratic end-game rate, demand a second iterate.
         let shortcut = w_same && self.eta_measured && mode != NewtonMode::Full;
+        // Without a rate, a first increment from a J of this step (or
+        // products at the iterate) is a Newton step and is judged as it is;
+        // from an old J a small W⁻¹r proves little, so the rate is taken
+        // as θ = 0.99 (η = 100, as diffsol does after a step change) and
+        // the increment must be a hundred times smaller. (Van der Pol
+        // μ = 1000 after its jump kept the J of the jump, |cJ| ≈ 10⁵ too
+        // large, for 500 time units of one-iteration "convergence" with
+        // residuals of 10²; the step then ran over the next fold.)
+        let fresh_j = self.jac_current || matches!(self.store, Store::MatrixFree);
         let eta0 = if shortcut {
             self.eta.max(f64::EPSILON).powf(0.8)
-        } else {
+        } else if fresh_j {
             1.0
+        } else {
+            ETA_UNKNOWN
         };
-        // A first increment judged without a rate is trusted only from a J
-        // of this step (or products at the iterate): from an old J a small
-        // W⁻¹r proves nothing. (Van der Pol μ = 1000 after its jump kept
-        // the J of the jump, |cJ| ≈ 10⁵ too large, for 500 time units of
-        // one-iteration "convergence" with residuals of 10²; the step then
-        // ran over the next fold.)
-        let first_ok = shortcut || self.jac_current || matches!(self.store, Store::MatrixFree);
-        let mut test = RateTest::with_first(conv.kappa, eta0, first_ok);
+        let mut test = RateTest::with_first(conv.kappa, eta0, true);
         let mut info = NewtonInfo::default();
         let mut alt_used = false;
         // Is the first step of the next run a true Newton step (J evaluated
@@ -966,6 +974,9 @@ impl Newton {
                 // iterate converges faster than any rate it showed so far:
                 // no prediction there.)
                 Verdict::Slow if kept_j => {
+                    if info.refreshes >= self.params.max_refreshes {
+                        return Some(Stop::Cap);
+                    }
                     info.refreshes += 1;
                     if let Err(e) = self
                         .linearize_inner(g, z, None, t, stats)

@@ -43,9 +43,11 @@ impl LinearScalar {
 }
 
 impl OdeSystem for LinearScalar {
+    #[inline]
     fn dim(&self) -> usize {
         1
     }
+    #[inline]
     fn rhs(&self, _t: f64, y: &[f64], dydt: &mut [f64]) {
         dydt[0] = self.lambda * y[0];
     }
@@ -105,9 +107,11 @@ impl LinearComplex {
 }
 
 impl OdeSystem for LinearComplex {
+    #[inline]
     fn dim(&self) -> usize {
         2
     }
+    #[inline]
     fn rhs(&self, _t: f64, y: &[f64], d: &mut [f64]) {
         d[0] = self.re * y[0] - self.im * y[1];
         d[1] = self.im * y[0] + self.re * y[1];
@@ -167,9 +171,11 @@ impl HarmonicOscillator {
 }
 
 impl OdeSystem for HarmonicOscillator {
+    #[inline]
     fn dim(&self) -> usize {
         2
     }
+    #[inline]
     fn rhs(&self, _t: f64, y: &[f64], d: &mut [f64]) {
         d[0] = y[1];
         d[1] = -self.omega * self.omega * y[0];
@@ -233,9 +239,11 @@ impl DampedOscillator {
 }
 
 impl OdeSystem for DampedOscillator {
+    #[inline]
     fn dim(&self) -> usize {
         2
     }
+    #[inline]
     fn rhs(&self, _t: f64, y: &[f64], d: &mut [f64]) {
         let w = self.omega;
         d[0] = y[1];
@@ -332,9 +340,11 @@ impl Heat1d {
 }
 
 impl OdeSystem for Heat1d {
+    #[inline]
     fn dim(&self) -> usize {
         self.n
     }
+    #[inline]
     fn rhs(&self, _t: f64, y: &[f64], d: &mut [f64]) {
         let n = self.n;
         let c = self.coef;
@@ -351,6 +361,59 @@ impl OdeSystem for Heat1d {
             *di = c * (w[0] - 2.0 * w[1] + w[2]);
         }
         d[n - 1] = c * (y[n - 2] - 2.0 * y[n - 1]);
+    }
+    /// The stencil and the stage update in one loop: fᵢ is computed with
+    /// the expression of `rhs`, so the result is bitwise the default's.
+    fn rhs_axpy(
+        &self,
+        _t: f64,
+        x: &[f64],
+        base: &[f64],
+        a: f64,
+        out: &mut [f64],
+        dydt: Option<&mut [f64]>,
+    ) {
+        let n = self.n;
+        let c = self.coef;
+        let f_at = |i: usize| match (i, n) {
+            (_, 1) => -2.0 * c * x[0],
+            (0, _) => c * (x[1] - 2.0 * x[0]),
+            _ => c * (x[n - 2] - 2.0 * x[n - 1]),
+        };
+        if n == 0 {
+            return;
+        }
+        let ends: &[usize] = if n == 1 { &[0] } else { &[0, n - 1] };
+        match dydt {
+            Some(d) => {
+                for &i in ends {
+                    let f = f_at(i);
+                    d[i] = f;
+                    out[i] = base[i] + a * f;
+                }
+                if n > 2 {
+                    let stencil = x.windows(3).zip(&base[1..n - 1]);
+                    for ((w, b), (o, di)) in
+                        stencil.zip(out[1..n - 1].iter_mut().zip(&mut d[1..n - 1]))
+                    {
+                        let f = c * (w[0] - 2.0 * w[1] + w[2]);
+                        *di = f;
+                        *o = b + a * f;
+                    }
+                }
+            }
+            None => {
+                for &i in ends {
+                    out[i] = base[i] + a * f_at(i);
+                }
+                if n > 2 {
+                    let stencil = x.windows(3).zip(&base[1..n - 1]);
+                    for ((w, b), o) in stencil.zip(&mut out[1..n - 1]) {
+                        *o = b + a * (c * (w[0] - 2.0 * w[1] + w[2]));
+                    }
+                }
+            }
+        }
     }
     fn jacobian(&self, _t: f64, _y: &[f64], j: &mut [f64]) -> bool {
         let n = self.n;

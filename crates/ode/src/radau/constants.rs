@@ -30,6 +30,7 @@ pub(crate) struct RadauConstants {
     pub d: [f64; 3],
 }
 
+#[allow(clippy::needless_range_loop)] // the adjugate's index arithmetic
 fn inverse3(m: &[[f64; 3]; 3]) -> [[f64; 3]; 3] {
     let det = m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1])
         - m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0])

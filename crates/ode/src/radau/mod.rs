@@ -19,10 +19,7 @@ mod radau5;
 
 pub use radau5::{RADAU5_KEEP_JACOBIAN_RATE, Radau5};
 
-use crate::catalog::{Catalog, Family};
-
-/// Add `radau5` to the catalog, fixed-step and adaptive (dense LU).
-pub(crate) fn register(c: &mut Catalog) {
-    c.register("radau5", Family::Adaptive, |n| Ok(Box::new(Radau5::new(n))));
-    c.register_adaptive("radau5", |n| Ok(Box::new(Radau5::new(n))));
+/// The catalog entry `radau5`, fixed-step and adaptive (dense LU).
+pub fn catalog_entries() -> Vec<crate::Entry> {
+    vec![crate::Entry::adaptive("radau5", |n| Ok(Radau5::new(n))).expect("radau5 builds")]
 }

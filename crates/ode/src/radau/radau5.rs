@@ -504,6 +504,7 @@ impl Radau5 {
 
     /// One attempt; `adaptive` carries the tolerances of the error control
     /// (else fixed-step: Newton to the fixed tolerances, no estimate).
+    #[allow(clippy::too_many_arguments, clippy::needless_range_loop)] // per-component tolerances
     fn compute<S: OdeSystem + ?Sized>(
         &mut self,
         sys: &S,

@@ -37,18 +37,12 @@ mod tableau;
 pub use stepper::Rosenbrock;
 pub use tableau::{RosenbrockTableau, TransformedCoefficients, rodas4, rodas5p, ros3p};
 
-use crate::catalog::{Catalog, Family};
-
-/// Add `rodas5p` and `rodas4` to the catalog, fixed-step and adaptive
-/// (dense LU; build [`Rosenbrock::with_linear`] and register it for sparse
-/// LU or CG).
-pub(crate) fn register(c: &mut Catalog) {
-    c.register("rodas5p", Family::Adaptive, |n| {
-        Ok(Box::new(Rosenbrock::rodas5p(n)))
-    });
-    c.register("rodas4", Family::Adaptive, |n| {
-        Ok(Box::new(Rosenbrock::rodas4(n)))
-    });
-    c.register_adaptive("rodas5p", |n| Ok(Box::new(Rosenbrock::rodas5p(n))));
-    c.register_adaptive("rodas4", |n| Ok(Box::new(Rosenbrock::rodas4(n))));
+/// The catalog entries `rodas5p` and `rodas4`, fixed-step and adaptive
+/// (dense LU; build [`Rosenbrock::with_linear`] and add an
+/// [`Entry`](crate::Entry) of your own for sparse LU or CG).
+pub fn catalog_entries() -> Vec<crate::Entry> {
+    vec![
+        crate::Entry::adaptive("rodas5p", |n| Ok(Rosenbrock::rodas5p(n))).expect("rodas5p builds"),
+        crate::Entry::adaptive("rodas4", |n| Ok(Rosenbrock::rodas4(n))).expect("rodas4 builds"),
+    ]
 }

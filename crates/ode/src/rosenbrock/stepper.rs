@@ -289,7 +289,7 @@ impl Rosenbrock {
             self.core.begin_step();
             // A constant J (f = Ay + b(t)) is evaluated once per solve.
             let constant = g0.linearity() == Linearity::Constant;
-            if !(constant && !self.core.needs_jacobian()) {
+            if !constant || self.core.needs_jacobian() {
                 self.core
                     .linearize(&g0, &self.y0, Some(&self.f0), t, stats)?;
             }
@@ -483,6 +483,7 @@ impl<S: OdeSystem + ?Sized> AdaptiveStepper<S> for Rosenbrock {
         st
     }
 
+    #[allow(clippy::needless_range_loop)] // component i of four arrays
     fn dense(&self, theta: f64, out: &mut [f64]) {
         let n = self.n;
         let rows = self.tab.dense_rows().len();

@@ -267,6 +267,7 @@ impl RosenbrockTableau {
     /// diagonal γ, weights b and b̂), transform, and validate as
     /// [`from_transformed`](Self::from_transformed) does. Dense output:
     /// cubic Hermite (order 3).
+    #[allow(clippy::too_many_arguments)] // the published tableau's parts
     pub fn from_classical(
         id: impl Into<String>,
         order: u32,
@@ -415,6 +416,7 @@ impl RosenbrockTableau {
     /// pole z = 1/γ. This is the arithmetic a step does, so R(z) and a
     /// stepped y' = λy agree to rounding, also at large |z| (a stiffly
     /// accurate method's R(−10⁸) comes out ≈ 10⁻⁸, not rounding noise).
+    #[allow(clippy::needless_range_loop)] // stage recurrence over u[..i]
     pub fn stability(&self, z: Complex64) -> Option<Complex64> {
         let s = self.stages();
         let denom = Complex64::new(1.0 / self.gamma, 0.0) - z;

@@ -22,8 +22,9 @@ use crate::linear::{ComplexDenseLu, LinearOperator, LinearSolver, SparseLu};
 use crate::nonlinear::StageFunction;
 use crate::{OdeError, StepStats};
 
-/// The factorization of σD − J.
+/// The factorization of σD − J (one per Newton: its size does not matter).
 #[derive(Debug)]
+#[allow(clippy::large_enum_variant)]
 pub(super) enum ShiftSolver {
     Dense(ComplexDenseLu),
     /// The real 2n×2n form; `rhs` stacks [r; s].
@@ -229,7 +230,7 @@ impl Newton {
     /// the kept J is marked stale, the rule [`solve_stage`](Self::solve_stage)
     /// applies to its own solves.
     pub fn note_rate(&mut self, rate: f64) {
-        if !(rate <= self.params.refresh_rate) {
+        if rate.is_nan() || rate > self.params.refresh_rate {
             self.jac_stale = true;
         }
     }
