@@ -1,5 +1,5 @@
-//! The stiff test set, run as a user would (issue 11): `bdf`, `ndf`,
-//! `esdirk` and `trbdf2` on HIRES, Robertson to 10¹¹, Van der Pol
+//! The stiff test set, run as a user would (issues 11 and 12): `bdf`,
+//! `ndf`, `esdirk`, `trbdf2`, `rodas5p`, `rodas4` and `radau5` on HIRES, Robertson to 10¹¹, Van der Pol
 //! μ = 1000, the Oregonator and the 1-D Brusselator (N = 32), with and
 //! without a user Jacobian, at rtol 10⁻⁴, 10⁻⁶, 10⁻⁸, 10⁻¹⁰ (atol = 10⁻⁴·rtol
 //! on Robertson and HIRES, atol = rtol on the others).
@@ -15,7 +15,7 @@
 //! - every run returns `Ok` (no method fails with a typed error);
 //! - no run returns `Ok` with an error above 10³ (tol units);
 //! - for `bdf`, `ndf` and `esdirk`, at least 80 % of the runs end within
-//!   10·tol;
+//!   10·tol; for `rodas5p`, `rodas4` and `radau5` every run (issue 12);
 //! - finite-difference and analytic Jacobians take the same number of
 //!   accepted steps within 10 % (the finite-difference Jacobian is accurate
 //!   enough that the method cannot tell).
@@ -141,6 +141,18 @@ fn sweep(id: &str) -> Vec<f64> {
     errs
 }
 
+fn print_sweep(id: &str, errs: &[f64]) {
+    let max = errs.iter().cloned().fold(0.0f64, f64::max);
+    let mut sorted = errs.to_vec();
+    sorted.sort_by(f64::total_cmp);
+    eprintln!(
+        "{id}: {} runs, {:.0} % within 10·tol, median {:.3}, max {max:.3e} tol",
+        errs.len(),
+        100.0 * within_ten(errs),
+        sorted[sorted.len() / 2]
+    );
+}
+
 fn within_ten(errs: &[f64]) -> f64 {
     errs.iter().filter(|&&e| e <= 10.0).count() as f64 / errs.len() as f64
 }
@@ -178,4 +190,32 @@ fn esdirk_on_the_stiff_test_set() {
 #[test]
 fn trbdf2_on_the_stiff_test_set() {
     sweep("trbdf2");
+}
+
+/// Issue 12: every run of the Rosenbrock and Radau IIA methods within
+/// 10·tol (measured: rodas5p max 0.82, rodas4 max 1.7, radau5 max 1.4 tol
+/// units over the 40 runs each, analytic and finite-difference J).
+fn all_within_ten(id: &str) {
+    let e = sweep(id);
+    print_sweep(id, &e);
+    assert_eq!(e.len(), 40, "{id}: every run Ok");
+    assert!(
+        e.iter().all(|&x| x <= 10.0),
+        "{id}: a run beyond 10·tol: {e:?}"
+    );
+}
+
+#[test]
+fn rodas5p_on_the_stiff_test_set() {
+    all_within_ten("rodas5p");
+}
+
+#[test]
+fn rodas4_on_the_stiff_test_set() {
+    all_within_ten("rodas4");
+}
+
+#[test]
+fn radau5_on_the_stiff_test_set() {
+    all_within_ten("radau5");
 }
