@@ -1,7 +1,9 @@
 //! Adaptive stiff solves against the `diffsol` crate, side by side in one
 //! run: our `bdf` and `ndf` (variable order 1–5) against diffsol's BDF (the
 //! same quasi-constant-step NDF/BDF design), and our `trbdf2` and `esdirk`
-//! against its TR-BDF2 and ESDIRK34, on Robertson over [0, 40] and
+//! against its TR-BDF2 and ESDIRK34, and the Rosenbrock methods `rodas5p`
+//! and `rodas4` and the Radau IIA method `radau5` (issue 12) beside the
+//! same diffsol BDF, on Robertson over [0, 40] and
 //! [0, 10⁵], Van der Pol μ = 1000 over [0, 2000] and HIRES over
 //! [0, 321.8122] (atol = 10⁻⁴·rtol on Robertson and HIRES, = rtol on
 //! Van der Pol).
@@ -38,6 +40,8 @@ use ode::adaptive::{Guarded, Tolerances, TrBdf2};
 use ode::implicit::Dirk;
 use ode::multistep::Bdf;
 use ode::problems::{Hires, Problem, Robertson, VanDerPol};
+use ode::radau::Radau5;
+use ode::rosenbrock::Rosenbrock;
 use ode::solve::{Ivp, Output, SolveOptions, solve_adaptive};
 use ode::{AdaptiveStepper, Counted};
 
@@ -257,6 +261,9 @@ fn run(cr: &mut Criterion, c: &Case) {
     let mut ndf = Bdf::ndf(n);
     let mut trbdf2 = TrBdf2::new(n);
     let mut esdirk = Dirk::esdirk(n);
+    let mut rodas5p = Rosenbrock::rodas5p(n);
+    let mut rodas4 = Rosenbrock::rodas4(n);
+    let mut radau5 = Radau5::new(n);
     let name = c.name;
     for rtol in TOLS {
         let line = |who: &str, r: &Run| {
@@ -272,17 +279,23 @@ fn run(cr: &mut Criterion, c: &Case) {
         line("ours ndf", &ours(&mut ndf, c, rtol));
         line("ours trbdf2", &ours(&mut trbdf2, c, rtol));
         line("ours esdirk", &ours(&mut esdirk, c, rtol));
+        line("ours rodas5p", &ours(&mut rodas5p, c, rtol));
+        line("ours rodas4", &ours(&mut rodas4, c, rtol));
+        line("ours radau5", &ours(&mut radau5, c, rtol));
         // diffsol's Jacobian work is J·v products (one per colour).
         line("diffsol bdf (J·v)", &peer(Peer::Bdf, c, rtol));
         line("diffsol tr_bdf2 (J·v)", &peer(Peer::TrBdf2, c, rtol));
         line("diffsol esdirk34 (J·v)", &peer(Peer::Esdirk34, c, rtol));
     }
     let peer_bdf = sweep_peer(Peer::Bdf, c);
-    let curves: [(&str, Curve); 4] = [
+    let curves: [(&str, Curve); 7] = [
         ("bdf", sweep_ours(&mut bdf, c)),
         ("ndf", sweep_ours(&mut ndf, c)),
         ("trbdf2", sweep_ours(&mut trbdf2, c)),
         ("esdirk", sweep_ours(&mut esdirk, c)),
+        ("rodas5p", sweep_ours(&mut rodas5p, c)),
+        ("rodas4", sweep_ours(&mut rodas4, c)),
+        ("radau5", sweep_ours(&mut radau5, c)),
     ];
     for (id, curve) in &curves {
         let fmt = |r: Option<f64>| r.map_or("   —".to_string(), |v| format!("{v:5.2}"));
@@ -306,6 +319,15 @@ fn run(cr: &mut Criterion, c: &Case) {
         });
         g.bench_function(format!("esdirk/ours/{rtol:e}"), |b| {
             b.iter(|| ours(&mut esdirk, black_box(c), rtol).y)
+        });
+        g.bench_function(format!("rodas5p/ours/{rtol:e}"), |b| {
+            b.iter(|| ours(&mut rodas5p, black_box(c), rtol).y)
+        });
+        g.bench_function(format!("rodas4/ours/{rtol:e}"), |b| {
+            b.iter(|| ours(&mut rodas4, black_box(c), rtol).y)
+        });
+        g.bench_function(format!("radau5/ours/{rtol:e}"), |b| {
+            b.iter(|| ours(&mut radau5, black_box(c), rtol).y)
         });
         for (id, which) in [
             ("bdf", Peer::Bdf),

@@ -209,7 +209,7 @@ impl Radau5 {
     }
 
     /// Gustafsson's predictive step-size controller as RADAU5 runs it
-    /// (safety 0.9, factors in [0.125, 5], the hold band [1, 1.2] that
+    /// (safety 0.9, factors in [0.2, 8], the hold band [1, 1.2] that
     /// keeps the factorizations): pass it as
     /// [`SolveOptions::controller`](crate::SolveOptions::controller).
     pub fn controller() -> ControllerConfig {
