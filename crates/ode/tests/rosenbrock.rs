@@ -553,3 +553,26 @@ fn why_rodas4_and_not_ros3p() {
     let (n3, n4) = (steps(ros3p()), steps(rodas4()));
     assert!(n3 > 1.5 * n4, "ros3p {n3} vs rodas4 {n4} steps");
 }
+
+/// The linear order: Rodas5P's R(z) matches eᶻ to O(z⁷), one order more
+/// than its order 5 needs, so on linear constant-coefficient problems its
+/// global error falls like Δt⁶ (the convergence study's harmonic
+/// oscillator fits 5.9); Rodas4's R(z) − eᶻ = O(z⁵), linear order 4.
+/// Local slopes of |R(iy) − e^{iy}| over y = 0.2, 0.1, 0.05 (below that
+/// rounding).
+#[test]
+fn linear_order_of_the_stability_functions() {
+    for (tab, want) in [(rodas5p(), 7.0), (rodas4(), 5.0)] {
+        let e: Vec<f64> = [0.2, 0.1, 0.05]
+            .iter()
+            .map(|&y| {
+                let z = Complex64::new(0.0, y);
+                (tab.stability(z).unwrap() - z.exp()).norm()
+            })
+            .collect();
+        for w in e.windows(2) {
+            let slope = (w[0] / w[1]).log2();
+            assert!((slope - want).abs() < 0.15, "{}: {slope} {e:?}", tab.id());
+        }
+    }
+}
