@@ -46,6 +46,8 @@ impl Catalog {
         all.extend(crate::adaptive::catalog_entries());
         all.extend(crate::implicit::catalog_entries());
         all.extend(crate::multistep::catalog_entries());
+        all.extend(crate::rosenbrock::catalog_entries());
+        all.extend(crate::radau::catalog_entries());
         let (fixed, adaptive): (Vec<Entry>, Vec<Entry>) =
             all.into_iter().partition(|e| !e.is_adaptive());
         let mut c = Catalog::empty();

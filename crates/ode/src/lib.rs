@@ -54,6 +54,8 @@ pub mod multistep;
 pub mod nonlinear;
 pub mod order_conditions;
 pub mod problems;
+pub mod radau;
+pub mod rosenbrock;
 pub mod solution;
 pub mod solve;
 pub mod stepper;

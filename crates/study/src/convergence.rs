@@ -21,7 +21,8 @@
 //! problem cannot show it.
 //!
 //! The error constant C of err ≈ C·Δtᵖ is read off the signed errors of
-//! the window's finest points. For a linear problem y' = Ay the theory is
+//! the window's finest points, err/Δtᵖ extrapolated linearly to Δt = 0
+//! (the next term of the global error is O(Δtᵖ⁺¹)). For a linear problem y' = Ay the theory is
 //! known: R(z) = e^z + c z^(p+1) + …, c = γ_(p+1) − 1/(p+1)! with γₖ the
 //! Taylor coefficients of the method's R (computed by a Cauchy integral of
 //! R on |z| = ½), and N steps accumulate the local error
@@ -83,7 +84,9 @@ pub struct Run {
     /// Least-squares slope over the fit window; `null` without a window of
     /// [`MIN_POINTS`] points.
     pub fitted_order: Option<f64>,
-    /// The method's classical order.
+    /// The order the method shows on this problem: its classical order, or
+    /// on a linear problem the order of R(z) against e^z
+    /// ([`linear_order`]), which can be higher.
     pub expected_order: u32,
     /// Indices into `dts` used for the fit.
     pub fit_points: Vec<usize>,
@@ -207,14 +210,38 @@ pub fn taylor_coefficient(m: &DynStepper, k: u32) -> Option<f64> {
     Some(acc.re / nodes as f64)
 }
 
-/// The theory error vector per Δtᵖ for a linear autonomous problem:
-/// T c A^(p+1) y(T) over the error scale, with c = γ_(p+1) − 1/(p+1)!.
+/// The order of the method on linear constant-coefficient problems: the
+/// largest q ≥ p (its classical order, at most p + 4) with γₖ = 1/k! for
+/// every k ≤ q, i.e. R(z) − e^z = O(z^(q+1)). It exceeds p when the
+/// tableau satisfies more linear order conditions than nonlinear ones
+/// (Rodas5P's R(z) matches e^z to O(z⁷): order 6 on y' = Ay). `None`
+/// without R(z).
+pub fn linear_order(m: &DynStepper) -> Option<u32> {
+    let p = m.order();
+    taylor_coefficient(m, p)?;
+    let mut q = p;
+    while q < p + 4 {
+        let k = q + 1;
+        let fact: f64 = (1..=k).map(f64::from).product();
+        // The Cauchy-integral coefficient is exact to ~ε·2ᵏ absolutely.
+        let g = taylor_coefficient(m, k)?;
+        if (g - 1.0 / fact).abs() > 1e-7 / fact {
+            break;
+        }
+        q = k;
+    }
+    Some(q)
+}
+
+/// The theory error vector per Δt^q for a linear autonomous problem
+/// (q = [`linear_order`]): T c A^(q+1) y(T) over the error scale, with
+/// c = γ_(q+1) − 1/(q+1)!.
 pub fn theory_constant(m: &DynStepper, p: &(dyn Problem + 'static)) -> Option<Vec<f64>> {
     if !p.is_linear() {
         return None;
     }
     let n = p.dim();
-    let order = m.order();
+    let order = linear_order(m)?;
     let gamma = taylor_coefficient(m, order + 1)?;
     let fact: f64 = (1..=order + 1).map(f64::from).product();
     let c = gamma - 1.0 / fact;
@@ -291,7 +318,12 @@ pub fn run_one(
     opts: &Options,
 ) -> Result<Run, StudyError> {
     let mut st = catalog.build(method, p.dim())?;
-    let order = st.order();
+    // On a linear problem the order to expect is R(z)'s.
+    let order = if p.is_linear() {
+        linear_order(&st).unwrap_or(st.order())
+    } else {
+        st.order()
+    };
     let family = catalog
         .entries()
         .iter()
@@ -395,21 +427,45 @@ pub fn run_one(
         vecs.iter().map(|v| v.as_ref().map(|e| e[comp])).collect();
     let pf = order as f64;
     let within = fitted_order.is_some_and(|q| (q - pf).abs() <= ORDER_TOL);
-    // C from the finest three window points, if their signs agree.
+    // C from the finest clean window points, if their signs agree: the global
+    // error is C·Δtᵖ + D·Δtᵖ⁺¹ + …, so C(Δt) = err/Δtᵖ is extrapolated
+    // to Δt = 0 by a least-squares line through the finest four points (a
+    // high-order method leaves the round-off floor soon after the leading
+    // term dominates, while C(Δt) still drifts by D·Δt).
     let error_constant = within
         .then(|| {
-            let tail = &fit_points[fit_points.len().saturating_sub(3)..];
-            let cs: Vec<f64> = tail
+            // Points well above the round-off floor (100×: a 1 % share of
+            // rounding at most), else the window's finest.
+            let clean: Vec<usize> = fit_points
                 .iter()
-                .filter_map(|&i| signed_errors[i].map(|e| e / dts[i].powf(pf)))
+                .copied()
+                .filter(|&i| errors[i].is_some_and(|e| e >= 100.0 * floor(steps[i])))
                 .collect();
-            let pos = cs.iter().all(|c| *c > 0.0);
-            let neg = cs.iter().all(|c| *c < 0.0);
-            (!cs.is_empty() && (pos || neg)).then(|| {
-                let lg = cs.iter().map(|c| c.abs().ln()).sum::<f64>() / cs.len() as f64;
-                lg.exp().copysign(cs[0])
+            let pool = if clean.len() >= 3 {
+                &clean
+            } else {
+                &fit_points
+            };
+            let tail = &pool[pool.len().saturating_sub(4)..];
+            let pts: Vec<(f64, f64)> = tail
+                .iter()
+                .filter_map(|&i| signed_errors[i].map(|e| (dts[i], e / dts[i].powf(pf))))
+                .collect();
+            let pos = pts.iter().all(|c| c.1 > 0.0);
+            let neg = pts.iter().all(|c| c.1 < 0.0);
+            (pts.len() >= 3 && (pos || neg)).then(|| {
+                let m = pts.len() as f64;
+                let (sx, sy) = pts.iter().fold((0.0, 0.0), |a, p| (a.0 + p.0, a.1 + p.1));
+                let (mx, my) = (sx / m, sy / m);
+                let sxx: f64 = pts.iter().map(|p| (p.0 - mx) * (p.0 - mx)).sum();
+                let sxy: f64 = pts.iter().map(|p| (p.0 - mx) * (p.1 - my)).sum();
+                let slope = if sxx > 0.0 { sxy / sxx } else { 0.0 };
+                let c0 = my - slope * mx;
+                // An extrapolation that crosses zero is no estimate.
+                (c0 * my > 0.0).then_some(c0)
             })
         })
+        .flatten()
         .flatten();
     let error_constant_theory = theory_constant(&st, p).map(|v| v[comp]);
     let (no_fit_reason, no_fit_detail) = if within {

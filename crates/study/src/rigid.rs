@@ -9,6 +9,7 @@
 //! report (top-level `rigid_body.json` with `schema_version`, the figures
 //! and scenes under `rigid/`) and writes its README section.
 
+use std::collections::BTreeMap;
 use std::fmt::Write as _;
 
 use rigid::study::{Check, RigidBodyReport};
@@ -17,6 +18,59 @@ use crate::output::{FileEntry, Kind, Writer};
 use crate::report::Section;
 use crate::sweep::Sweep;
 use crate::{Config, SCHEMA_VERSION, StudyError};
+
+/// One check as `rigid_body.json` stores it.
+#[derive(Debug, Clone, Copy, serde::Deserialize)]
+pub struct CheckRecord {
+    /// Measured.
+    pub value: f64,
+    /// Closed form.
+    pub theory: f64,
+    /// Allowed |value − theory| (or bound).
+    pub tolerance: f64,
+    /// Within the tolerance.
+    pub pass: bool,
+}
+
+/// `rigid_body.json` read back (the checks; the series are in the figures).
+#[derive(Debug, Clone, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RigidBodyFile {
+    /// [`SCHEMA_VERSION`].
+    pub schema_version: u32,
+    /// Quick (CI) variant.
+    pub quick: bool,
+    /// Parameters in words.
+    pub parameters: BTreeMap<String, String>,
+    /// Flip period per integrator.
+    pub flip_period: BTreeMap<String, CheckRecord>,
+    /// Elliptic-function period.
+    pub flip_period_theory: f64,
+    /// |L| drift per integrator.
+    pub l_drift: BTreeMap<String, CheckRecord>,
+    /// Kinetic-energy drift per integrator.
+    pub energy_drift: BTreeMap<String, CheckRecord>,
+    /// What each integrator conserves.
+    pub conserves: Vec<serde_json::Value>,
+    /// Bowling ball: time to rolling.
+    pub bowling_roll_time: CheckRecord,
+    /// Bowling ball: speed at rolling.
+    pub bowling_final_speed: CheckRecord,
+    /// Incline, rolling.
+    pub incline_acceleration_rolling: CheckRecord,
+    /// Incline, slipping.
+    pub incline_acceleration_slipping: CheckRecord,
+    /// Stack drift with the splitting.
+    pub stack_max_drift: CheckRecord,
+    /// Stack drift per integrator.
+    pub stack_max_drift_by_integrator: BTreeMap<String, f64>,
+    /// Momentum residual over impacts.
+    pub momentum_residual_max: CheckRecord,
+    /// Energy gain over impacts.
+    pub energy_gain_max: CheckRecord,
+    /// Impact counts.
+    pub impacts: [usize; 2],
+}
 
 /// The rigid-body study as a sweep of one unit.
 pub struct RigidStudy;
@@ -72,6 +126,13 @@ impl Sweep for RigidStudy {
                 continue;
             }
             let kind = if name.ends_with(".json") {
+                // Every JSON file of the report carries the schema version.
+                let text = crate::output::read_text(p)?;
+                let mut v: serde_json::Value = serde_json::from_str(&text)?;
+                if let Some(o) = v.as_object_mut() {
+                    o.insert("schema_version".into(), SCHEMA_VERSION.into());
+                }
+                crate::output::write_bytes(p, serde_json::to_string(&v)?.as_bytes())?;
                 Kind::SceneData
             } else {
                 Kind::Image

@@ -27,6 +27,7 @@ pub fn read_back(rel: &str, kind: Kind, text: &str) -> Result<Option<u32>, Strin
             "newmark.json" => parse::<crate::newmark::NewmarkReport>(text)?.schema_version,
             "scenes.json" => parse::<crate::scenes::ScenesReport>(text)?.schema_version,
             "lecture.json" => parse::<crate::lecture::LectureReport>(text)?.schema_version,
+            "rigid_body.json" => parse::<crate::rigid::RigidBodyFile>(text)?.schema_version,
             other => return Err(format!("no report type for {other}")),
         },
         Kind::Data => return Err(format!("no data type for {rel}")),

@@ -378,13 +378,12 @@ fn lmm_figures(r: &StabilityReport) -> Vec<Figure> {
                 .dashed(),
             );
             if let Some(st) = fa.alpha_degrees_stepped {
-                let mut s2 = Series::line(
+                // A style of its own (the loci use indices 0–5).
+                f.series.push(Series::indexed(
+                    6,
                     format!("{}: found by stepping ({st:.2}°)", fa.formula),
-                    STAR_OUT,
                     ray(st),
-                );
-                s2.marker_every = 1;
-                f.series.push(s2);
+                ));
             }
         }
         figs.push(f);
