@@ -8,23 +8,30 @@
 //! and the system prescribes their path through
 //! [`MechanicalSystem::prescribe`].
 //!
-//! The schemes, all [`MechStepper`]s listed by [`catalog()`] (ids in
-//! brackets):
+//! The schemes, all [`MechStepper`]s listed by [`MechCatalog::standard`]
+//! (and [`catalog()`]; ids in brackets):
 //! - [`Newmark`] (slides "Newmark Methods"): the constant-acceleration
 //!   equations (`constant_acceleration`, β = γ = 0), central difference
 //!   (`central_difference`, 0, ½), average acceleration
 //!   (`average_acceleration`, ¼, ½), linear acceleration
 //!   (`linear_acceleration`, 1/6, ½), Fox–Goodwin (`fox_goodwin`, 1/12, ½),
 //!   `newmark_dissipative` (0.3025, 0.6), and any β, γ (`newmark`);
+//! - the α-methods on the same stepper ([`alpha`]): HHT-α (`hht_alpha`,
+//!   α = −0.1), WBZ-α (`wbz_alpha`, α = −0.1) and Chung–Hulbert's
+//!   generalized-α (`generalized_alpha`, ρ∞ = 0.8), any parameter through
+//!   [`Newmark::hht_alpha`], [`Newmark::wbz_alpha`],
+//!   [`Newmark::generalized_alpha`];
 //! - [`SymplecticEuler`] (`symplectic_euler`) and [`Yoshida4`] (`yoshida4`);
 //! - [`LectureNewmark`] (`lecture_newmark`, slides "A Newmark Method..." and
 //!   "Implicit Solve"): implicit velocity half-steps solved by CG, with the
 //!   velocity hooks of its steps 2 and 5.
 //!
 //! [`analysis`] gives each scheme's amplification matrix on
-//! x'' = −ω²x − 2ζωx', its spectral radius, critical Ω = ωΔt, period error
-//! and algorithmic damping. [`systems`] has the damped oscillator and a
-//! stiff 2-D mass–spring grid.
+//! x'' = −ω²x − 2ζωx' over its whole state (x, v and the values it carries
+//! between steps, [`MechStepper::carried`]), its spectral radius, critical
+//! Ω = ωΔt, period error and algorithmic damping; [`properties`] the
+//! limit ρ∞ and the small-Ω leading terms beside theory. [`systems`] has the
+//! damped oscillator and a stiff 2-D mass–spring grid.
 //!
 //! ```
 //! use ode::mechanical::{catalog, MechanicalSystem, systems::DampedOscillator};
@@ -40,21 +47,25 @@
 //! }
 //! ```
 
+pub mod alpha;
 pub mod analysis;
 pub mod catalog;
 pub mod driver;
 pub mod lecture;
 pub mod newmark;
+pub mod properties;
 pub mod solve;
 pub mod symplectic_euler;
 pub mod systems;
 pub mod yoshida;
 
+pub use alpha::{AlphaFamily, AlphaParams};
 pub use analysis::{Amplification, SchemeAnalysis, amplification, analyse, critical_omega};
-pub use catalog::{MechEntry, catalog};
+pub use catalog::{MechCatalog, MechEntry, catalog};
 pub use driver::integrate_mechanical;
 pub use lecture::LectureNewmark;
 pub use newmark::{Newmark, NewmarkOptions};
+pub use properties::{LeadingTerm, SchemeProperties, properties, rho_infinity, small_omega_fit};
 pub use solve::{ImplicitOptions, ImplicitSolver, MechResidual};
 pub use symplectic_euler::SymplecticEuler;
 pub use yoshida::Yoshida4;
@@ -304,8 +315,44 @@ pub trait MechStepper<M: MechanicalSystem + ?Sized>: Method {
         v: &mut [f64],
     ) -> Result<StepStats, OdeError>;
 
-    /// Forget the values carried between steps (the kept acceleration aₙ).
+    /// Forget the values carried between steps (the kept acceleration aₙ):
+    /// the next step starts fresh, as the first one does.
     fn reset(&mut self) {}
+
+    /// How many values the scheme carries from one step to the next besides
+    /// x and v (its memory): 0 for a one-step map of (x, v) (the default;
+    /// symplectic Euler, Yoshida, the lecture's scheme), `dof` for the
+    /// Newmark family and the α-methods, which carry aₙ.
+    ///
+    /// One step is then a linear map of (x, v, carried) on a linear system,
+    /// and its amplification matrix is (2·dof + `carried_len`)-square:
+    /// [`analysis::amplification`] builds it by writing unit vectors with
+    /// [`set_carried`](Self::set_carried) and reading the result back with
+    /// [`carried`](Self::carried). A scheme whose memory is hidden from this
+    /// analysis would be analysed wrongly (issue 16: HHT-α at Ω = 100 showed
+    /// ρ = 0.924 from a 2×2 matrix where stepping decays at 0.818).
+    fn carried_len(&self) -> usize {
+        0
+    }
+
+    /// The values the next step would use if it continues from the state
+    /// the last step returned (for the Newmark family: aₙ, per degree of
+    /// freedom). `None` when the stepper holds none: before the first step,
+    /// after [`reset`](Self::reset), or after a step whose end-of-step hook
+    /// changed the state (the next step then recomputes them). The default,
+    /// for schemes without memory, is `Some(&[])`.
+    fn carried(&self) -> Option<&[f64]> {
+        Some(&[])
+    }
+
+    /// Make the next step use `values` as its carried state, whatever
+    /// (t, x, v) it starts from (for the Newmark family: aₙ, so the step
+    /// does not recompute aₙ = M⁻¹F(tₙ, xₙ, vₙ)). Errors:
+    /// [`OdeError::DimensionMismatch`] unless `values.len()` is
+    /// [`carried_len`](Self::carried_len).
+    fn set_carried(&mut self, values: &[f64]) -> Result<(), OdeError> {
+        check_dim("carried values", self.carried_len(), values.len())
+    }
 }
 
 /// A boxed mechanical stepper over any mechanical system, as

@@ -1,8 +1,11 @@
-//! The Newmark β/γ family (slides "Newmark Methods").
+//! The Newmark β/γ family (slides "Newmark Methods"), with the α-weights of
+//! HHT-α, WBZ-α and generalized-α ([`super::alpha`]).
 
-use super::solve::{ImplicitOptions, ImplicitSolver};
+use super::alpha::AlphaParams;
+use super::solve::{ImplicitOptions, ImplicitSolver, MechResidual};
 use super::{MechStepper, MechanicalSystem, accel, check_step, finish_step};
 use crate::OdeError;
+use crate::error::check_dim;
 use crate::stepper::{Method, StepStats};
 
 /// Options of the implicit Newmark solve (Newton on aₙ₊₁, CG increments).
@@ -30,6 +33,15 @@ pub type NewmarkOptions = ImplicitOptions;
 /// J = M − βΔt² ∂F/∂x − γΔt ∂F/∂v and CG increments (analytic operators
 /// when the system provides them, finite differences of F otherwise).
 ///
+/// The same stepper runs the α-methods ([`super::alpha`]: HHT-α, WBZ-α,
+/// generalized-α, built by [`Newmark::hht_alpha`], [`Newmark::wbz_alpha`],
+/// [`Newmark::generalized_alpha`] or [`Newmark::with_params`]): the
+/// equation of motion is then M[(1 − αm)aₙ₊₁ + αm aₙ] = F at the state
+/// weighted by αf, one [`MechResidual`] on the same Newton. Their kept aₙ is
+/// not M⁻¹F(tₙ, xₙ, vₙ), so it is real memory: exposed through
+/// [`MechStepper::carried`] and [`MechStepper::set_carried`], and analysed
+/// as a 3×3 map of (x, v, a) per degree of freedom.
+///
 /// ```
 /// use ode::{Method, mechanical::{MechStepper, MechanicalSystem, Newmark}};
 /// struct Spring;
@@ -51,16 +63,22 @@ pub type NewmarkOptions = ImplicitOptions;
 #[derive(Debug)]
 pub struct Newmark {
     id: &'static str,
-    beta: f64,
-    gamma: f64,
+    params: AlphaParams,
     a: Vec<f64>,
     a_new: Vec<f64>,
     f: Vec<f64>,
+    // The state at which an α-scheme evaluates F (weighted by αf) and the
+    // ψ = −αm aₙ/(1 − αm) of its residual; empty for plain Newmark.
+    xw: Vec<f64>,
+    vw: Vec<f64>,
+    psi: Vec<f64>,
     // The state aₙ belongs to, to tell a continued run from a new start.
     kept_t: f64,
     kept_x: Vec<f64>,
     kept_v: Vec<f64>,
     kept: bool,
+    // aₙ was written by `set_carried`: the next step uses it as it is.
+    given: bool,
     solver: ImplicitSolver,
 }
 
@@ -79,31 +97,51 @@ impl Newmark {
         dof: usize,
         opts: NewmarkOptions,
     ) -> Result<Self, OdeError> {
-        for (name, v) in [("beta", beta), ("gamma", gamma)] {
-            if !(v.is_finite() && v >= 0.0) {
-                return Err(OdeError::InvalidOption {
-                    name,
-                    value: v.to_string(),
-                    allowed: "finite and ≥ 0",
-                });
-            }
-        }
-        opts.validate()?;
-        Ok(Self::build("newmark", beta, gamma, dof, opts))
+        Self::with_params(AlphaParams::newmark(beta, gamma)?, dof, opts)
     }
 
-    fn build(id: &'static str, beta: f64, gamma: f64, dof: usize, opts: NewmarkOptions) -> Self {
+    /// Any scheme of the family (Newmark, HHT-α, WBZ-α, generalized-α or
+    /// custom α-weights; [`AlphaParams`]) with explicit solver options; the
+    /// id is the family's ([`AlphaParams::id`]). Errors:
+    /// [`OdeError::InvalidOption`] for invalid solver options.
+    ///
+    /// ```
+    /// use ode::{Method, mechanical::{AlphaParams, Newmark}};
+    /// let p = AlphaParams::new(0.2, 0.3, 0.3025, 0.6).unwrap();
+    /// let s = Newmark::with_params(p, 4, Default::default()).unwrap();
+    /// assert_eq!((s.id(), s.order()), ("alpha_family", 2));
+    /// ```
+    pub fn with_params(
+        params: AlphaParams,
+        dof: usize,
+        opts: NewmarkOptions,
+    ) -> Result<Self, OdeError> {
+        opts.validate()?;
+        Ok(Self::build(params.id(), params, dof, opts))
+    }
+
+    fn preset(id: &'static str, beta: f64, gamma: f64, dof: usize) -> Self {
+        let params = AlphaParams::newmark(beta, gamma).expect("valid preset");
+        Self::build(id, params, dof, Default::default())
+    }
+
+    fn build(id: &'static str, params: AlphaParams, dof: usize, opts: NewmarkOptions) -> Self {
+        let weighted = params.alpha_m() != 0.0 || params.alpha_f() != 0.0;
+        let w = if weighted { dof } else { 0 };
         Newmark {
             id,
-            beta,
-            gamma,
+            params,
             a: vec![0.0; dof],
             a_new: vec![0.0; dof],
             f: vec![0.0; dof],
+            xw: vec![0.0; w],
+            vw: vec![0.0; w],
+            psi: vec![0.0; w],
             kept_t: f64::NAN,
             kept_x: vec![0.0; dof],
             kept_v: vec![0.0; dof],
             kept: false,
+            given: false,
             solver: ImplicitSolver::new(dof, opts),
         }
     }
@@ -113,43 +151,37 @@ impl Newmark {
     /// order 1; the energy of an undamped oscillator grows every step
     /// (spectral radius > 1 for every Ω > 0).
     pub fn constant_acceleration(dof: usize) -> Self {
-        Self::build("constant_acceleration", 0.0, 0.0, dof, Default::default())
+        Self::preset("constant_acceleration", 0.0, 0.0, dof)
     }
 
     /// Central difference / velocity Verlet, β = 0, γ = ½. Order 2,
     /// explicit for velocity-independent forces, stable for Ω ≤ 2.
     pub fn central_difference(dof: usize) -> Self {
-        Self::build("central_difference", 0.0, 0.5, dof, Default::default())
+        Self::preset("central_difference", 0.0, 0.5, dof)
     }
 
     /// Average acceleration, β = ¼, γ = ½: the trapezoidal rule (slide
     /// "Newmark Methods": "Trapezoidal Rule when β = 1/4"). Order 2,
     /// unconditionally stable, no algorithmic damping.
     pub fn average_acceleration(dof: usize) -> Self {
-        Self::build("average_acceleration", 0.25, 0.5, dof, Default::default())
+        Self::preset("average_acceleration", 0.25, 0.5, dof)
     }
 
     /// Linear acceleration, β = 1/6, γ = ½. Order 2, stable for Ω ≤ 2√3.
     pub fn linear_acceleration(dof: usize) -> Self {
-        Self::build(
-            "linear_acceleration",
-            1.0 / 6.0,
-            0.5,
-            dof,
-            Default::default(),
-        )
+        Self::preset("linear_acceleration", 1.0 / 6.0, 0.5, dof)
     }
 
     /// Fox–Goodwin, β = 1/12, γ = ½. Order 2 (fourth-order period error),
     /// stable for Ω ≤ √6.
     pub fn fox_goodwin(dof: usize) -> Self {
-        Self::build("fox_goodwin", 1.0 / 12.0, 0.5, dof, Default::default())
+        Self::preset("fox_goodwin", 1.0 / 12.0, 0.5, dof)
     }
 
     /// Dissipative Newmark, γ = 0.6, β = (γ + ½)²/4 = 0.3025. Order 1,
     /// unconditionally stable, with algorithmic damping growing with Ω.
     pub fn newmark_dissipative(dof: usize) -> Self {
-        Self::build("newmark_dissipative", 0.3025, 0.6, dof, Default::default())
+        Self::preset("newmark_dissipative", 0.3025, 0.6, dof)
     }
 
     /// Solve Newton's equations with sparse LU on J = M − βΔt²∂F/∂x −
@@ -178,17 +210,22 @@ impl Newmark {
 
     /// β.
     pub fn beta(&self) -> f64 {
-        self.beta
+        self.params.beta()
     }
 
     /// γ.
     pub fn gamma(&self) -> f64 {
-        self.gamma
+        self.params.gamma()
+    }
+
+    /// All four parameters (αm, αf, β, γ) and the family.
+    pub fn params(&self) -> AlphaParams {
+        self.params
     }
 
     /// Whether a step solves equations for this system.
     fn needs_solve<M: MechanicalSystem + ?Sized>(&self, sys: &M) -> bool {
-        self.beta != 0.0 || (self.gamma != 0.0 && sys.velocity_dependent())
+        self.params.beta() != 0.0 || (self.params.gamma() != 0.0 && sys.velocity_dependent())
     }
 }
 
@@ -196,13 +233,14 @@ impl Method for Newmark {
     fn id(&self) -> &str {
         self.id
     }
+    /// 2 iff γ = ½ − αm + αf (γ = ½ for Newmark), else 1.
     fn order(&self) -> u32 {
-        if self.gamma == 0.5 { 2 } else { 1 }
+        self.params.order()
     }
     /// `true` when β ≠ 0; with β = 0, γ ≠ 0 a step also solves (linearly in
     /// aₙ₊₁) for velocity-dependent forces.
     fn is_implicit(&self) -> bool {
-        self.beta != 0.0
+        self.params.beta() != 0.0
     }
 }
 
@@ -218,15 +256,19 @@ impl<M: MechanicalSystem + ?Sized> MechStepper<M> for Newmark {
         check_step(self.a.len(), sys, dt, x, v)?;
         // Time within round-off: drivers compute tₙ = t₀ + nΔt, not t + Δt.
         let same_t = (t - self.kept_t).abs() <= 1e-12 * t.abs().max(1.0);
-        let continued =
-            self.kept && same_t && same_bits(x, &self.kept_x) && same_bits(v, &self.kept_v);
+        let continued = self.given
+            || (self.kept && same_t && same_bits(x, &self.kept_x) && same_bits(v, &self.kept_v));
         self.kept = false;
+        self.given = false;
         let mut stats = StepStats::default();
         if !continued {
             accel(sys, t, x, v, &mut self.f, &mut self.a);
             stats.rhs_evals += 1;
         }
-        let (b, g) = (self.beta, self.gamma);
+        if !self.xw.is_empty() {
+            return self.step_weighted(sys, t, dt, x, v, stats);
+        }
+        let (b, g) = (self.params.beta(), self.params.gamma());
         // The predictors x̃, ṽ overwrite x, v: xₙ, vₙ are not needed again.
         let (cx0, cv0) = (dt * dt * (0.5 - b), dt * (1.0 - g));
         for ((xi, vi), ai) in x.iter_mut().zip(v.iter_mut()).zip(&self.a) {
@@ -284,7 +326,106 @@ impl<M: MechanicalSystem + ?Sized> MechStepper<M> for Newmark {
 
     fn reset(&mut self) {
         self.kept = false;
+        self.given = false;
         self.solver.reset();
+    }
+
+    /// aₙ, one value per degree of freedom.
+    fn carried_len(&self) -> usize {
+        self.a.len()
+    }
+
+    fn carried(&self) -> Option<&[f64]> {
+        (self.kept || self.given).then_some(&self.a[..])
+    }
+
+    fn set_carried(&mut self, values: &[f64]) -> Result<(), OdeError> {
+        check_dim("carried values", self.a.len(), values.len())?;
+        self.a.copy_from_slice(values);
+        self.given = true;
+        Ok(())
+    }
+}
+
+impl Newmark {
+    /// One step of an α-scheme (αm or αf ≠ 0) after aₙ is known: the
+    /// predictors, the weighted state at tₙ₊₁ − αfΔt, then
+    /// M[(1 − αm)aₙ₊₁ + αm aₙ] = F(weighted state) as the residual
+    /// s·M(u − ψ) = F with s = 1 − αm, ψ = −αm aₙ/s, cₓ = (1 − αf)βΔt²,
+    /// c_v = (1 − αf)γΔt ([`MechResidual`]).
+    fn step_weighted<M: MechanicalSystem + ?Sized>(
+        &mut self,
+        sys: &M,
+        t: f64,
+        dt: f64,
+        x: &mut [f64],
+        v: &mut [f64],
+        mut stats: StepStats,
+    ) -> Result<StepStats, OdeError> {
+        let p = self.params;
+        let (b, g, am, af) = (p.beta(), p.gamma(), p.alpha_m(), p.alpha_f());
+        let (cx0, cv0) = (dt * dt * (0.5 - b), dt * (1.0 - g));
+        let wf = 1.0 - af;
+        for i in 0..x.len() {
+            let (dx, dv) = (dt * v[i] + cx0 * self.a[i], cv0 * self.a[i]);
+            self.xw[i] = x[i] + wf * dx;
+            self.vw[i] = v[i] + wf * dv;
+            x[i] += dx;
+            v[i] += dv;
+        }
+        let t1 = t + dt;
+        let tw = t1 - af * dt;
+        sys.prescribe(t1, x, v);
+        // Kinematic degrees of freedom sit on their path at the time F is
+        // evaluated, not at a blend of two path points.
+        sys.prescribe(tw, &mut self.xw, &mut self.vw);
+        let sm = 1.0 - am;
+        for (ps, a) in self.psi.iter_mut().zip(&self.a) {
+            *ps = -am / sm * a;
+        }
+        // aₙ is the Newton guess: the acceleration changes by O(Δt).
+        self.a_new.copy_from_slice(&self.a);
+        if self.needs_solve(sys) {
+            let r = MechResidual {
+                t: tw,
+                x0: &self.xw,
+                v0: &self.vw,
+                cx: wf * b * dt * dt,
+                cv: wf * g * dt,
+                psi: (am != 0.0).then_some(&self.psi[..]),
+                mass_scale: sm,
+                force_scale: 1.0,
+            };
+            let linear = b == 0.0 && sys.linear_in_v();
+            stats += self
+                .solver
+                .solve_residual(sys, &r, linear, &mut self.a_new)?;
+        } else {
+            // β = 0 and F independent of v (or γ = 0): the weighted state is
+            // known, aₙ₊₁ = M⁻¹F/s + ψ is explicit.
+            sys.force(tw, &self.xw, &self.vw, &mut self.f);
+            stats.rhs_evals += 1;
+            let w = sys.inv_mass();
+            for i in 0..x.len() {
+                self.a_new[i] = if w[i] == 0.0 {
+                    0.0
+                } else {
+                    w[i] * self.f[i] / sm + self.psi[i]
+                };
+            }
+        }
+        let (cx1, cv1) = (b * dt * dt, g * dt);
+        for i in 0..x.len() {
+            x[i] += cx1 * self.a_new[i];
+            v[i] += cv1 * self.a_new[i];
+            self.kept_x[i] = x[i];
+            self.kept_v[i] = v[i];
+        }
+        std::mem::swap(&mut self.a, &mut self.a_new);
+        self.kept_t = t1;
+        finish_step(sys, t1, x, v)?;
+        self.kept = true;
+        Ok(stats)
     }
 }
 

@@ -383,6 +383,7 @@ impl ImplicitSolver {
                 *ui = 0.0;
             }
         }
+        let mut stats_extra_eval = false;
         let shape = [r.cx, r.cv, r.mass_scale, r.force_scale];
         if shape != self.shape {
             // W = sM − c(cₓK + c_vC) changed with Δt: a kept J no longer fits.
@@ -397,12 +398,39 @@ impl ImplicitSolver {
         // network has a round-off floor ~ ω²_max·ε·|x| (positions known to
         // ε), so a test on x and v, not on the residual, is what a
         // converged state can meet.
+        //
+        // The sizes come from the predicted state and the guess. Where one
+        // of them is 0 there (a body at rest with no acceleration yet: x̃
+        // or ṽ and u all 0, though the solution moves), its size is not
+        // known before the solve and a test against it alone would demand
+        // |δu| ≤ atol; the other's size, carried over through the step's
+        // own ratio c_v/cₓ, stands in. With both 0, the size of the first
+        // acceleration M⁻¹F(t, x̃, ṽ)/s does (one extra force evaluation,
+        // only then).
         let (rt, at) = (self.opts.newton_rtol, self.opts.newton_atol);
-        let umax = u.iter().fold(0.0f64, |m, v| m.max(v.abs()));
-        let (mut xs, mut vs) = (0.0f64, r.cv * umax);
+        let mut umax = u.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        let (mut xs, mut vs) = (0.0f64, r.cv.abs() * umax);
         for ((x0, v0), ui) in r.x0.iter().zip(r.v0).zip(u.iter()) {
             xs = xs.max((x0 + r.cx * ui).abs());
             vs = vs.max((v0 + r.cv * ui).abs());
+        }
+        if xs == 0.0 && vs == 0.0 && umax == 0.0 {
+            let mut tmp = self.tmp.borrow_mut();
+            sys.force(r.t, r.x0, r.v0, &mut tmp);
+            stats_extra_eval = true;
+            for (f, &wi) in tmp.iter().zip(w) {
+                umax = umax.max((wi * f * r.force_scale / r.mass_scale).abs());
+            }
+            xs = r.cx.abs() * umax;
+            vs = r.cv.abs() * umax;
+        }
+        if r.cx != 0.0 && r.cv != 0.0 {
+            let ratio = (r.cv / r.cx).abs();
+            if vs == 0.0 {
+                vs = xs * ratio;
+            } else if xs == 0.0 {
+                xs = vs / ratio;
+            }
         }
         let mut sc = f64::INFINITY;
         if r.cx != 0.0 {
@@ -436,6 +464,7 @@ impl ImplicitSolver {
         };
         let psi = r.psi.unwrap_or(&self.zero);
         let mut stats = StepStats::default();
+        stats.rhs_evals += u64::from(stats_extra_eval);
         self.core
             .solve_stage(&g, psi, r.force_scale, u, conv, r.t, &mut stats)?;
         Ok(stats)
