@@ -34,11 +34,11 @@ use std::time::{Duration, Instant};
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use diffsol::{NalgebraLU, NalgebraMat, OdeBuilder, OdeSolverMethod, OdeSolverStopReason};
-use ode::adaptive::{Tolerances, TrBdf2};
+use ode::adaptive::{Guarded, Tolerances, TrBdf2};
 use ode::implicit::Dirk;
 use ode::multistep::Bdf;
 use ode::problems::{Hires, Problem, Robertson, VanDerPol};
-use ode::solve::{Output, SolveOptions, solve_adaptive};
+use ode::solve::{Ivp, Output, SolveOptions, solve_adaptive};
 use ode::{AdaptiveStepper, Counted};
 
 type M = NalgebraMat<f64>;
@@ -66,7 +66,11 @@ struct Case {
     reference: &'static [f64],
 }
 
-fn ours<A: AdaptiveStepper<Counted<&'static dyn Problem>>>(m: &mut A, c: &Case, rtol: f64) -> Run {
+fn ours<A: for<'s> AdaptiveStepper<Guarded<'s, Counted<&'static dyn Problem>>>>(
+    m: &mut A,
+    c: &Case,
+    rtol: f64,
+) -> Run {
     let y0 = c.p.y0();
     let tol = Tolerances::new(rtol, c.atol_factor * rtol, y0.len()).expect("valid tolerances");
     let opts = SolveOptions {
@@ -75,7 +79,8 @@ fn ours<A: AdaptiveStepper<Counted<&'static dyn Problem>>>(m: &mut A, c: &Case, 
         ..Default::default()
     };
     let sys = Counted::new(c.p);
-    let s = solve_adaptive(m, &sys, 0.0, c.t1, &y0, &tol, &opts).expect("our solve runs");
+    let s =
+        solve_adaptive(m, &Ivp::new(&sys, (0.0, c.t1), &y0), &tol, &opts).expect("our solve runs");
     Run {
         y: s.y_end,
         rhs: sys.rhs_evals(),
@@ -207,7 +212,10 @@ fn matched_ratio(
     (!logs.is_empty()).then(|| (logs.iter().sum::<f64>() / logs.len() as f64).exp())
 }
 
-fn sweep_ours<A: AdaptiveStepper<Counted<&'static dyn Problem>>>(m: &mut A, c: &Case) -> Curve {
+fn sweep_ours<A: for<'s> AdaptiveStepper<Guarded<'s, Counted<&'static dyn Problem>>>>(
+    m: &mut A,
+    c: &Case,
+) -> Curve {
     SWEEP
         .iter()
         .map(|&rtol| {

@@ -22,13 +22,17 @@ pub mod lmm;
 pub use bdf::{Bdf, MAX_ORDER};
 pub use lmm::{Lmm, LmmAnalysis, LmmKind};
 
-use crate::catalog::{Catalog, Family};
-
-/// Add `bdf` and `ndf` to the catalog: fixed-step (order 5, started by
-/// `esdirk`) and adaptive (orders 1–5, step and order chosen by the method).
-pub(crate) fn register(c: &mut Catalog) {
-    c.register("bdf", Family::Adaptive, |n| Ok(Box::new(Bdf::bdf(n))));
-    c.register("ndf", Family::Adaptive, |n| Ok(Box::new(Bdf::ndf(n))));
-    c.register_adaptive("bdf", |n| Ok(Box::new(Bdf::bdf(n))));
-    c.register_adaptive("ndf", |n| Ok(Box::new(Bdf::ndf(n))));
+/// The catalog entries of `bdf` and `ndf`: fixed-step (order 5, started by
+/// `esdirk`) and adaptive (orders 1–5, step and order chosen by the
+/// method); both marked multistep (no single R(z); studies use
+/// [`crate::Method::linear_multistep`]).
+pub fn catalog_entries() -> Vec<crate::Entry> {
+    vec![
+        crate::Entry::adaptive("bdf", |n| Ok(Bdf::bdf(n)))
+            .expect("bdf builds")
+            .multistep(),
+        crate::Entry::adaptive("ndf", |n| Ok(Bdf::ndf(n)))
+            .expect("ndf builds")
+            .multistep(),
+    ]
 }

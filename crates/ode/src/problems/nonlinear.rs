@@ -39,9 +39,11 @@ impl RiccatiManufactured {
 }
 
 impl OdeSystem for RiccatiManufactured {
+    #[inline]
     fn dim(&self) -> usize {
         1
     }
+    #[inline]
     fn rhs(&self, t: f64, y: &[f64], d: &mut [f64]) {
         d[0] = -y[0] * y[0] + Self::forcing(t);
     }
@@ -106,9 +108,11 @@ impl VanDerPol {
 }
 
 impl OdeSystem for VanDerPol {
+    #[inline]
     fn dim(&self) -> usize {
         2
     }
+    #[inline]
     fn rhs(&self, _t: f64, y: &[f64], d: &mut [f64]) {
         d[0] = y[1];
         d[1] = self.mu * (1.0 - y[0] * y[0]) * y[1] - y[0];
@@ -172,9 +176,11 @@ impl Lorenz {
 }
 
 impl OdeSystem for Lorenz {
+    #[inline]
     fn dim(&self) -> usize {
         3
     }
+    #[inline]
     fn rhs(&self, _t: f64, y: &[f64], d: &mut [f64]) {
         d[0] = self.sigma * (y[1] - y[0]);
         d[1] = y[0] * (self.rho - y[2]) - y[1];
@@ -265,9 +271,11 @@ impl Kepler {
 }
 
 impl OdeSystem for Kepler {
+    #[inline]
     fn dim(&self) -> usize {
         4
     }
+    #[inline]
     fn rhs(&self, _t: f64, y: &[f64], d: &mut [f64]) {
         let r2 = y[0] * y[0] + y[1] * y[1];
         let r3 = r2 * r2.sqrt();
@@ -359,9 +367,11 @@ impl Robertson {
 }
 
 impl OdeSystem for Robertson {
+    #[inline]
     fn dim(&self) -> usize {
         3
     }
+    #[inline]
     fn rhs(&self, _t: f64, y: &[f64], d: &mut [f64]) {
         let a = Self::K1 * y[0];
         let b = Self::K3 * y[1] * y[2];
