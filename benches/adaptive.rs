@@ -515,7 +515,8 @@ fn benches(c: &mut Criterion) {
     let orbit = 2.0 * std::f64::consts::PI;
     let mut kep_ref = vec![0.0; 4];
     assert!(kepler.exact(orbit, &mut kep_ref));
-    let cases: Vec<Box<dyn Fn(&mut Criterion)>> = vec![
+    type BenchCase<'a> = Box<dyn Fn(&mut Criterion) + 'a>;
+    let cases: Vec<BenchCase> = vec![
         Box::new(|c| {
             let case = Case {
                 name: "van_der_pol",
@@ -644,7 +645,7 @@ fn matched_ratio(a: &[Vec<(f64, f64)>], b: &[(f64, f64)]) -> Option<f64> {
         .fold(f64::NEG_INFINITY, f64::max);
     let lo = lo_a.max(b.first()?.0);
     let hi = hi_a.min(b.last()?.0);
-    if !(hi > lo) {
+    if hi.partial_cmp(&lo) != Some(std::cmp::Ordering::Greater) {
         return None;
     }
     let (mut acc, mut k) = (0.0, 0);

@@ -20,7 +20,7 @@ fn main() -> Result<(), ode::SolveError> {
     });
     let bounce = Event::new(|_t, y: &[f64]| y[0])
         .direction(Direction::Falling)
-        .reset(|_t, y: &mut [f64]| y[1] = -c_r * y[1]);
+        .reset(|_t, y: &mut [f64]| y[1] *= -c_r);
     let opts = SolveOptions {
         events: vec![bounce],
         output: Output::Final,

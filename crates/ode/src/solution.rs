@@ -230,7 +230,8 @@ impl DenseOutput {
         yb: &[f64],
         interp: &mut impl FnMut(f64, &mut [f64]),
     ) {
-        if !(tb > ta) {
+        // Also false for a NaN end: nothing to add.
+        if tb.partial_cmp(&ta) != Some(std::cmp::Ordering::Greater) {
             return;
         }
         let (d, n) = (self.degree, self.n);

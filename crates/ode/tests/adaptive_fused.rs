@@ -91,6 +91,7 @@ fn fused_and_generic_paths_take_the_same_steps() {
 #[test]
 fn builtin_kernels_give_the_bits_of_the_tableau_path() {
     let kepler = Kepler::new(0.5);
+    #[allow(clippy::type_complexity)]
     let cases: [(fn(usize) -> EmbeddedRk, ode::Tableau); 2] = [
         (EmbeddedRk::bs3, ode::adaptive::bs3()),
         (EmbeddedRk::dopri5, ode::adaptive::dopri5()),

@@ -49,7 +49,7 @@ fn run(id: &str, scheme: Scheme) -> ode::Solution {
     });
     let bounce = Event::new(|_t, y: &[f64]| y[0])
         .direction(Direction::Falling)
-        .reset(|_t, y: &mut [f64]| y[1] = -E * y[1]);
+        .reset(|_t, y: &mut [f64]| y[1] *= -E);
     let opts = SolveOptions {
         events: vec![bounce],
         output: Output::Steps,

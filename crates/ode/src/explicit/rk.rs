@@ -414,6 +414,7 @@ impl ExplicitRk {
     /// from y (unchanged). Chain tableaus on large states form each stage
     /// argument in the pass that evaluates the previous stage; others
     /// combine the argument in a pass of its own (fused kernels).
+    #[allow(clippy::needless_range_loop)] // stage i pairs c[i] with row i + 1
     fn stages<S: OdeSystem + ?Sized>(&mut self, sys: &S, t: f64, dt: f64, y: &[f64]) {
         let n = self.n;
         let coef = &*self.coef;

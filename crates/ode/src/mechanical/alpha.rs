@@ -287,8 +287,8 @@ impl AlphaParams {
     /// βλ² + (γ + ½ − 2β)λ + (β − γ + ½) = 0 (with the spurious
     /// |αm/(αm − 1)| when αm ≠ 0); otherwise the largest root modulus of the
     /// Ω → ∞ limit of the characteristic cubic,
-    /// 2β(1 − αf)λ³ + (6αfβ − 2αfγ − αf − 4β + 2γ + 1)λ²
-    /// + (−6αfβ + 4αfγ + 2β − 2γ + 1)λ + (2αfβ − 2αfγ + αf) = 0
+    /// 2β(1 − αf)λ³ + (6αfβ − 2αfγ − αf − 4β + 2γ + 1)λ² +
+    /// (−6αfβ + 4αfγ + 2β − 2γ + 1)λ + (2αfβ − 2αfγ + αf) = 0
     /// (derived from det(A − λI) in the variables (x, Δt v, Δt² a), where
     /// the limit exists), with coalescing roots taken by their centroid.
     ///

@@ -176,6 +176,7 @@ impl StateMatrix {
     /// Coefficients c₀ = 1, c₁, …, c_n of det(λI − A) = Σ cₖ λ^{n−k}
     /// (Faddeev–LeVerrier on the balanced matrix; exact in exact arithmetic
     /// and well-behaved for the n ≤ 8 here).
+    #[allow(clippy::needless_range_loop)] // matrix products read as written
     pub fn characteristic_polynomial(&self) -> Vec<f64> {
         let n = self.dim;
         let a = self.balanced();

@@ -406,20 +406,22 @@ impl Newmark {
             sys.force(tw, &self.xw, &self.vw, &mut self.f);
             stats.rhs_evals += 1;
             let w = sys.inv_mass();
-            for i in 0..x.len() {
-                self.a_new[i] = if w[i] == 0.0 {
-                    0.0
-                } else {
-                    w[i] * self.f[i] / sm + self.psi[i]
-                };
+            for (((an, &wi), fi), ps) in self.a_new.iter_mut().zip(w).zip(&self.f).zip(&self.psi) {
+                *an = if wi == 0.0 { 0.0 } else { wi * fi / sm + ps };
             }
         }
         let (cx1, cv1) = (b * dt * dt, g * dt);
-        for i in 0..x.len() {
-            x[i] += cx1 * self.a_new[i];
-            v[i] += cv1 * self.a_new[i];
-            self.kept_x[i] = x[i];
-            self.kept_v[i] = v[i];
+        for ((((xi, vi), ai), kx), kv) in x
+            .iter_mut()
+            .zip(v.iter_mut())
+            .zip(&self.a_new)
+            .zip(self.kept_x.iter_mut())
+            .zip(self.kept_v.iter_mut())
+        {
+            *xi += cx1 * ai;
+            *vi += cv1 * ai;
+            *kx = *xi;
+            *kv = *vi;
         }
         std::mem::swap(&mut self.a, &mut self.a_new);
         self.kept_t = t1;
