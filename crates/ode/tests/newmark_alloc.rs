@@ -55,8 +55,12 @@ fn check(sys: &(dyn MechanicalSystem + 'static), x0: &[f64], v0: &[f64], dt: f64
 fn steps_do_not_allocate() {
     // The counter sees allocations at all: building the workspaces allocates.
     let before = allocs();
-    drop(schemes(3));
+    let ids: Vec<String> = schemes(3).iter().map(|s| s.id().to_string()).collect();
     assert!(allocs() > before);
+    // The α-schemes (carried aₙ, weighted residual) are among them.
+    for id in ["hht_alpha", "wbz_alpha", "generalized_alpha"] {
+        assert!(ids.iter().any(|i| i == id), "{id}");
+    }
 
     let osc = DampedOscillator::new(2.0, 0.1, 1.0);
     check(&osc, &[1.0], &[0.5], 0.05);
@@ -81,6 +85,14 @@ fn steps_do_not_allocate() {
         ),
         Box::new(
             LectureNewmark::new(grid.dof())
+                .use_sparse_lu(&grid)
+                .unwrap(),
+        ),
+        // An α-scheme: its residual (weighted state, ψ = −αm aₙ/(1 − αm))
+        // on the same sparse path.
+        Box::new(
+            Newmark::generalized_alpha(0.5, grid.dof())
+                .unwrap()
                 .use_sparse_lu(&grid)
                 .unwrap(),
         ),

@@ -511,6 +511,31 @@ pub fn amplification(
     Amplification::from_full(omega_dt, zeta, full, m)
 }
 
+/// ρ(Ω, ζ): the spectral radius of the full amplification matrix of one
+/// step of `stepper` (built for one degree of freedom) on x'' = −x − 2ζx'
+/// with Δt = Ω ([`amplification`]). A step that overflows (an explicit
+/// scheme far beyond its stability limit) is reported as ρ = ∞, not as an
+/// error.
+///
+/// ```
+/// use ode::mechanical::{Newmark, analysis::spectral_radius};
+/// // Generalized-α with ρ∞ = 0.5: every eigenvalue tends to −½.
+/// let r = spectral_radius(&mut Newmark::generalized_alpha(0.5, 1).unwrap(), 1e6, 0.0).unwrap();
+/// assert!((r - 0.5).abs() < 1e-3);
+/// ```
+pub fn spectral_radius(
+    stepper: &mut dyn MechStepper<dyn MechanicalSystem>,
+    omega_dt: f64,
+    zeta: f64,
+) -> Result<f64, OdeError> {
+    match amplification(stepper, omega_dt, zeta) {
+        Ok(a) if a.spectral_radius.is_nan() => Ok(f64::INFINITY),
+        Ok(a) => Ok(a.spectral_radius),
+        Err(OdeError::NonFinite { .. }) => Ok(f64::INFINITY),
+        Err(e) => Err(e),
+    }
+}
+
 /// A of Newmark(β, γ) written out from the scheme's formulas (slide
 /// "Newmark Methods") with aₙ = −xₙ − 2ζvₙ and
 /// aₙ₊₁ = −[xₙ + Ωvₙ + Ω²(½ − β)aₙ + 2ζ(vₙ + Ω(1 − γ)aₙ)] / (1 + 2ζγΩ + βΩ²).

@@ -60,7 +60,10 @@ pub mod systems;
 pub mod yoshida;
 
 pub use alpha::{AlphaFamily, AlphaParams};
-pub use analysis::{Amplification, SchemeAnalysis, amplification, analyse, critical_omega};
+pub use analysis::{
+    Amplification, SchemeAnalysis, amplification, analyse, critical_omega,
+    full_amplification_matrix, spectral_radius,
+};
 pub use catalog::{MechCatalog, MechEntry, catalog};
 pub use driver::integrate_mechanical;
 pub use lecture::LectureNewmark;

@@ -21,11 +21,12 @@
 //! are grouped into clusters closer than 10⁻³ and each cluster taken by its
 //! centroid (a well-conditioned function of the coefficients even where
 //! the individual roots of a multiple root are not, Kato 1966);
-//! [`SchemeProperties::rho_at_1e4`] keeps the plain value at Ω = 10⁴.
+//! [`SchemeProperties::rho_at_1e4`] and [`SchemeProperties::rho_at_1e6`] keep the
+//! plain spectral radii at Ω = 10⁴ and 10⁶ (by stepping) beside it.
 
 use serde::Serialize;
 
-use super::analysis::{Amplification, amplification, full_amplification_matrix};
+use super::analysis::{Amplification, amplification, full_amplification_matrix, spectral_radius};
 use super::catalog::MechEntry;
 use super::{MechStepper, MechanicalSystem};
 use crate::{Complex64, OdeError};
@@ -262,6 +263,11 @@ pub struct SchemeProperties {
     /// The spectral radius at Ω = 10⁴ itself (undamped); `None` when the
     /// step overflows there.
     pub rho_at_1e4: Option<f64>,
+    /// The spectral radius at Ω = 10⁶ itself (undamped), by stepping;
+    /// `None` when the step overflows there. Closer to ρ∞ than
+    /// [`rho_at_1e4`](Self::rho_at_1e4) by at least (10²)^(2/3) where roots
+    /// coalesce (module docs), but still ~10⁻⁴ from it for a triple root.
+    pub rho_at_1e6: Option<f64>,
     /// ρ∞ from theory ([`MechEntry::rho_infinity_theory`]).
     pub rho_infinity_theory: Option<f64>,
     /// Measured leading term of T̄/T − 1.
@@ -285,16 +291,15 @@ pub struct SchemeProperties {
 /// ```
 pub fn properties(entry: &MechEntry) -> Result<SchemeProperties, OdeError> {
     let mut s = (entry.build)(1)?;
-    let rho_at_1e4 = match amplification(s.as_mut(), OMEGA_INFINITY, 0.0) {
-        Ok(a) => Some(a.spectral_radius).filter(|r| r.is_finite()),
-        Err(OdeError::NonFinite { .. }) => None,
-        Err(e) => return Err(e),
-    };
+    let finite = |r: f64| Some(r).filter(|r| r.is_finite());
+    let rho_at_1e4 = finite(spectral_radius(s.as_mut(), OMEGA_INFINITY, 0.0)?);
+    let rho_at_1e6 = finite(spectral_radius(s.as_mut(), 1e6, 0.0)?);
     let fit = small_omega_fit(s.as_mut())?;
     Ok(SchemeProperties {
         id: entry.id.to_string(),
         rho_infinity: rho_infinity(s.as_mut())?,
         rho_at_1e4,
+        rho_at_1e6,
         rho_infinity_theory: entry.rho_infinity_theory,
         period_error: fit.period_error,
         period_error_theory: entry.period_error_theory,
