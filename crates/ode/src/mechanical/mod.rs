@@ -29,7 +29,7 @@
 //! [`analysis`] gives each scheme's amplification matrix on
 //! x'' = −ω²x − 2ζωx' over its whole state (x, v and the values it carries
 //! between steps, [`MechStepper::carried`]), its spectral radius, critical
-//! Ω = ωΔt, period error and algorithmic damping; [`properties`] the
+//! Ω = ωΔt, period error and algorithmic damping; [`properties`](mod@properties) the
 //! limit ρ∞ and the small-Ω leading terms beside theory. [`systems`] has the
 //! damped oscillator and a stiff 2-D mass–spring grid.
 //!
