@@ -107,6 +107,55 @@ pub struct Scheme {
     pub errors_x_undamped: Vec<Option<f64>>,
     /// |v error| at t₁ per Δt, ζ = 0.
     pub errors_v_undamped: Vec<Option<f64>>,
+    /// ρ∞ = lim ρ(Ω → ∞), measured from the stepped amplification matrix
+    /// (extrapolated in Ω⁻²; `null` for explicit schemes, which have none).
+    #[serde(default)]
+    pub rho_infinity: Option<f64>,
+    /// ρ∞ from the scheme's parameters (`null` where unknown).
+    #[serde(default)]
+    pub rho_infinity_theory: Option<f64>,
+    /// ρ(Ω) at Ω = 10⁴ and 10⁶, stepped (the plain values beside the limit).
+    #[serde(default)]
+    pub rho_at_1e4: Option<f64>,
+    /// See `rho_at_1e4`.
+    #[serde(default)]
+    pub rho_at_1e6: Option<f64>,
+    /// Leading small-Ω terms of the period error and the algorithmic
+    /// damping, measured and from theory.
+    #[serde(default)]
+    pub coefficients: Option<Coefficients>,
+}
+
+/// A leading term c·Ωᵖ of a small-Ω expansion.
+#[derive(Debug, Clone, Copy, Serialize, Deserialize)]
+pub struct Term {
+    /// c.
+    pub coefficient: f64,
+    /// p.
+    pub power: u32,
+}
+
+impl From<ode::mechanical::LeadingTerm> for Term {
+    fn from(t: ode::mechanical::LeadingTerm) -> Self {
+        Term {
+            coefficient: t.coefficient,
+            power: t.power,
+        }
+    }
+}
+
+/// Small-Ω coefficients of one scheme (`coefficients` in `newmark.json`):
+/// T̄/T − 1 ≈ c Ωᵖ and ξ̄ ≈ c Ωᵖ on the undamped oscillator.
+#[derive(Debug, Clone, Copy, Serialize, Deserialize)]
+pub struct Coefficients {
+    /// Period error, fitted from the stepped amplification matrix.
+    pub period_error: Option<Term>,
+    /// Period error from the scheme's parameters.
+    pub period_error_theory: Option<Term>,
+    /// Algorithmic damping ratio, fitted.
+    pub damping_ratio: Option<Term>,
+    /// Algorithmic damping ratio from theory.
+    pub damping_ratio_theory: Option<Term>,
 }
 
 /// One amplification sample (mirrors `ode::mechanical::Amplification`).
@@ -354,6 +403,13 @@ pub fn theory(e: &MechEntry) -> (StabilityTheory, Option<f64>) {
     if let (Some(b), Some(g)) = (e.beta, e.gamma) {
         return newmark_theory(b, g);
     }
+    // The α-schemes within the parameter ranges their constructors accept
+    // (HHT α ∈ [−⅓, 0], WBZ α ≤ 0, generalized-α ρ∞ ∈ [0, 1]) are
+    // unconditionally stable on the undamped oscillator (Hilber, Hughes &
+    // Taylor 1977; Wood, Bossak & Zienkiewicz 1980; Chung & Hulbert 1993).
+    if e.alpha.is_some() {
+        return (StabilityTheory::Unconditional, None);
+    }
     match e.id {
         // v₁ = v₀ − Ωx₀, x₁ = x₀ + Ωv₁: tr A = 2 − Ω², det A = 1.
         "symplectic_euler" => (StabilityTheory::Conditional, Some(2.0)),
@@ -432,6 +488,7 @@ pub fn analyze_scheme(e: &MechEntry, opts: &Options) -> Result<(Scheme, Vec<Curv
     let (dts, errors_x, errors_v) = order_errors(&mut s, 0.1, opts.max_steps);
     let (dts_u, ex_u, ev_u) = order_errors(&mut s, 0.0, opts.max_steps);
     let (kind, th) = theory(e);
+    let props = ode::mechanical::properties(e)?;
     Ok((
         Scheme {
             id: e.id.to_string(),
@@ -453,9 +510,110 @@ pub fn analyze_scheme(e: &MechEntry, opts: &Options) -> Result<(Scheme, Vec<Curv
             dts_undamped: dts_u,
             errors_x_undamped: ex_u,
             errors_v_undamped: ev_u,
+            rho_infinity: props.rho_infinity,
+            rho_infinity_theory: props.rho_infinity_theory,
+            rho_at_1e4: props.rho_at_1e4,
+            rho_at_1e6: props.rho_at_1e6,
+            coefficients: Some(Coefficients {
+                period_error: props.period_error.map(Term::from),
+                period_error_theory: props.period_error_theory.map(Term::from),
+                damping_ratio: props.damping_ratio.map(Term::from),
+                damping_ratio_theory: props.damping_ratio_theory.map(Term::from),
+            }),
         },
         curves,
     ))
+}
+
+/// ρ(Ω) of generalized-α for ρ∞ ∈ {0, 0.5, 0.8, 1}, stepped from the
+/// full amplification matrix (x, v and the carried acceleration), with
+/// each ρ∞ dashed.
+fn alpha_page() -> Result<Page, StudyError> {
+    use ode::mechanical::{Newmark, spectral_radius};
+    let omegas = logspace(1e-2, 1e4, 121);
+    let mut f = Figure::new(
+        "generalized-α (Chung–Hulbert): ρ(Ω) on the undamped oscillator",
+        Axis::log("Ω = ωΔt", 1e-2, 1e4),
+        Axis::lin("ρ(A)", 0.0, 1.1),
+    );
+    for (i, r) in [0.0, 0.5, 0.8, 1.0].into_iter().enumerate() {
+        let mut st: DynMechStepper = Box::new(Newmark::generalized_alpha(r, 1)?);
+        let mut pts = Vec::new();
+        for &om in &omegas {
+            let rho = spectral_radius(st.as_mut(), om, 0.0)?;
+            if rho.is_finite() {
+                pts.push((om, rho));
+            }
+        }
+        f.series.push(Series::indexed(i, format!("ρ∞ = {r}"), pts));
+        // The theory level in the curve's colour, dashed.
+        let mut th =
+            Series::indexed(i, format!("ρ∞ = {r} (theory)"), vec![(1e2, r), (1e4, r)]).dashed();
+        th.marker = Marker::None;
+        f.series.push(th);
+    }
+    Ok(Page::grid(vec![f], 1, (980, 560)))
+}
+
+/// The α-schemes' table: ρ∞ measured against theory, ρ at Ω = 10⁴ and
+/// 10⁶, and the small-Ω coefficients of the period error and damping.
+fn alpha_section(r: &NewmarkReport, b: &mut String) {
+    let rows: Vec<&Scheme> = r
+        .schemes
+        .iter()
+        .filter(|s| s.rho_infinity.is_some() || s.rho_infinity_theory.is_some())
+        .collect();
+    if rows.is_empty() {
+        return;
+    }
+    let term = |t: Option<Term>| {
+        t.map_or("—".into(), |t| {
+            if t.power == 0 && t.coefficient == 0.0 {
+                "0".to_string()
+            } else {
+                format!("{:.5e} Ω^{}", t.coefficient, t.power)
+            }
+        })
+    };
+    let _ = writeln!(
+        b,
+        "### Numerical dissipation: ρ∞ and the α-schemes\n\n\
+         Implicit schemes that damp the unresolved high frequencies while keeping second order: \
+         HHT-α (Hilber, Hughes & Taylor 1977) evaluates the force at (1 + α)Fₙ₊₁ − αFₙ, WBZ-α \
+         (Wood, Bossak & Zienkiewicz 1980) the inertia at (1 − α)aₙ₊₁ + αaₙ, generalized-α \
+         (Chung & Hulbert 1993) both, with α_m, α_f, β, γ set from the wanted ρ∞. Their step \
+         carries aₙ, so the amplification matrix is 3×3 (stepped on unit vectors of (x, v, a)). \
+         ρ∞ is measured as the limit of the stepped matrix's spectral radius (its \
+         characteristic polynomial extrapolated in Ω⁻²): the plain ρ(10⁴) is still 2·10⁻³ \
+         away for generalized-α, whose three roots coalesce at Ω → ∞ and separate like \
+         Ω^(−2/3).\n\n\
+         | scheme | ρ∞ measured | ρ∞ theory | ρ(10⁴) | ρ(10⁶) | period error measured | theory | damping ξ̄ measured | theory |\n\
+         |---|---|---|---|---|---|---|---|---|"
+    );
+    for s in rows {
+        let c = s.coefficients;
+        let _ = writeln!(
+            b,
+            "| `{}` | {} | {} | {} | {} | {} | {} | {} | {} |",
+            s.id,
+            opt(s.rho_infinity, 8),
+            opt(s.rho_infinity_theory, 8),
+            opt(s.rho_at_1e4, 6),
+            opt(s.rho_at_1e6, 6),
+            term(c.and_then(|c| c.period_error)),
+            term(c.and_then(|c| c.period_error_theory)),
+            term(c.and_then(|c| c.damping_ratio)),
+            term(c.and_then(|c| c.damping_ratio_theory)),
+        );
+    }
+    let _ = writeln!(
+        b,
+        "\n![generalized-α ρ(Ω)](newmark/generalized_alpha_rho.png)\n\n\
+         **Take away:** ρ∞ is the one knob: ρ∞ = 1 is the trapezoidal rule (no dissipation), \
+         ρ∞ = 0 annihilates the highest frequencies in one step (asymptotic annihilation), and \
+         between them generalized-α keeps ρ close to 1 up to Ω ≈ 1 — less low-frequency \
+         damping than HHT-α or WBZ-α at the same ρ∞, which is what Chung and Hulbert optimised.\n"
+    );
 }
 
 /// Fitted orders of Newmark(β = (γ + ½)²/4, γ) on the damped oscillator.
@@ -741,8 +899,10 @@ pub fn write(r: &NewmarkReport, cfg: &Config, w: &mut Writer) -> Result<Vec<Sect
             r,
             z,
             "spectral radius ρ(A)",
-            Axis::lin("ρ(A)", 0.0, 1.6),
-            |a| Some(a.spectral_radius),
+            // Log scale: unstable branches grow like Ω² and dissipative ones
+            // fall to ρ∞, both visible beside the ρ = 1 of the others.
+            Axis::log("ρ(A)", 0.5, 1e2),
+            |a| Some(a.spectral_radius).filter(|v| *v > 0.0),
         );
         f.series
             .push(Series::line("ρ = 1", BLACK_RGB, vec![(1e-2, 1.0), (1e2, 1.0)]).dashed());
@@ -772,6 +932,7 @@ pub fn write(r: &NewmarkReport, cfg: &Config, w: &mut Writer) -> Result<Vec<Sect
         "newmark",
         "period_and_damping",
     )?;
+    w.page(&alpha_page()?, "newmark", "generalized_alpha_rho")?;
     let ord = vec![
         order_figure(r, 0, true),
         order_figure(r, 1, true),
@@ -902,6 +1063,7 @@ pub fn write(r: &NewmarkReport, cfg: &Config, w: &mut Writer) -> Result<Vec<Sect
         (8.0 * std::f64::consts::LN_2 / Options::new(cfg.quick).steps as f64).sqrt(),
         Options::new(cfg.quick).steps
     );
+    alpha_section(r, &mut b);
     let _ = writeln!(
         b,
         "### Second order if and only if γ = ½\n\n![gamma sweep](newmark/gamma_sweep.png)\n\n\
