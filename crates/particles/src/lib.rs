@@ -66,7 +66,7 @@ pub use ledger::{EnergyBudget, EnergyLedger};
 #[cfg(feature = "render")]
 pub use output::{SceneOutput, run_scene};
 pub use path::Path;
-pub use run::{Guard, RunReport, Simulation, integrator_ids};
+pub use run::{Guard, RunReport, Simulation, integrator_ids, integrator_ids_in};
 pub use scene::{Scene, SceneSpec};
 pub use store::Particles;
 pub use system::{Invariants, ParticleSystem};

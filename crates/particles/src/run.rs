@@ -2,7 +2,7 @@
 //! recording its invariants over time (energies, momentum, penetration) and
 //! its energy ledger.
 
-use ode::mechanical::{DynMechStepper, FirstOrder, MechanicalSystem, VelocityHook};
+use ode::mechanical::{DynMechStepper, FirstOrder, MechCatalog, MechanicalSystem, VelocityHook};
 use ode::{Catalog, DynStepper, OdeError, StepStats};
 use serde::{Deserialize, Serialize};
 
@@ -22,20 +22,30 @@ enum Driver {
 /// Ids of every integrator a scene may name: the first-order catalog's and
 /// the mechanical steppers'.
 pub fn integrator_ids() -> Vec<String> {
-    let mut ids: Vec<String> = Catalog::standard().ids().map(str::to_string).collect();
-    ids.extend(ode::mechanical::catalog().iter().map(|e| e.id.to_string()));
+    integrator_ids_in(Catalog::global(), &MechCatalog::standard())
+}
+
+/// The integrator ids of the given catalogs (first-order, then mechanical).
+pub fn integrator_ids_in(first: &Catalog, mech: &MechCatalog) -> Vec<String> {
+    let mut ids: Vec<String> = first.ids().map(str::to_string).collect();
+    ids.extend(mech.ids().map(str::to_string));
     ids
 }
 
-fn build_driver(id: &str, dof: usize) -> Result<Driver, ParticleError> {
-    if let Some(e) = ode::mechanical::catalog().iter().find(|e| e.id == id) {
-        return Ok(Driver::Mechanical((e.build)(dof)?));
+fn build_driver(
+    id: &str,
+    dof: usize,
+    first: &Catalog,
+    mech: &MechCatalog,
+) -> Result<Driver, ParticleError> {
+    if mech.get(id).is_some() {
+        return Ok(Driver::Mechanical(mech.build(id, dof)?));
     }
-    match Catalog::standard().build(id, 2 * dof) {
+    match first.build(id, 2 * dof) {
         Ok(s) => Ok(Driver::First(s)),
         Err(OdeError::UnknownMethod { .. }) => Err(ParticleError::UnknownIntegrator {
             id: id.to_string(),
-            known: integrator_ids().join(", "),
+            known: integrator_ids_in(first, mech).join(", "),
         }),
         Err(e) => Err(e.into()),
     }
@@ -157,12 +167,26 @@ pub struct Simulation<F: Force + 'static> {
 impl<F: Force + 'static> Simulation<F> {
     /// Set up `sys` at its initial state with the integrator `id` and step `dt`.
     pub fn new(sys: ParticleSystem<F>, id: &str, dt: f64) -> Result<Self, ParticleError> {
-        let fused = id == "symplectic_euler" && sys.forces.uniform(0.0).complete;
-        let driver = if fused {
-            Driver::Fused
-        } else {
-            build_driver(id, sys.dof())?
-        };
+        // The built-in symplectic Euler on forces that are uniform per
+        // particle runs as one fused pass (bit for bit the layered step).
+        if id == "symplectic_euler" && sys.forces.uniform(0.0).complete {
+            return Self::with_driver(sys, Driver::Fused, id, dt);
+        }
+        Self::with_catalogs(sys, id, dt, Catalog::global(), &MechCatalog::standard())
+    }
+
+    /// [`Simulation::new`] looking `id` up in the given catalogs, so a
+    /// method registered there runs a scene like a built-in one:
+    /// mechanical schemes first, then first-order methods on (x, v). Never
+    /// fused (the catalog's entry is what runs).
+    pub fn with_catalogs(
+        sys: ParticleSystem<F>,
+        id: &str,
+        dt: f64,
+        first: &Catalog,
+        mech: &MechCatalog,
+    ) -> Result<Self, ParticleError> {
+        let driver = build_driver(id, sys.dof(), first, mech)?;
         Self::with_driver(sys, driver, id, dt)
     }
 

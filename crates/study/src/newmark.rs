@@ -532,7 +532,7 @@ fn alpha_page() -> Result<Page, StudyError> {
     use ode::mechanical::{Newmark, spectral_radius};
     let omegas = logspace(1e-2, 1e4, 121);
     let mut f = Figure::new(
-        "generalized-α (Chung–Hulbert): ρ(Ω) on the undamped oscillator",
+        "ρ(Ω), undamped: generalized-α by ρ∞, average acceleration, HHT-α",
         Axis::log("Ω = ωΔt", 1e-2, 1e4),
         Axis::lin("ρ(A)", 0.0, 1.1),
     );
@@ -551,6 +551,31 @@ fn alpha_page() -> Result<Page, StudyError> {
             Series::indexed(i, format!("ρ∞ = {r} (theory)"), vec![(1e2, r), (1e4, r)]).dashed();
         th.marker = Marker::None;
         f.series.push(th);
+    }
+    // Beside them: average acceleration (Newmark ¼, ½: ρ = 1 at every Ω)
+    // and HHT-α at both ends of its range.
+    let others: [(&str, DynMechStepper); 3] = [
+        (
+            "average_acceleration",
+            Box::new(Newmark::new(0.25, 0.5, 1)?),
+        ),
+        ("hht_alpha α = −0.1", Box::new(Newmark::hht_alpha(-0.1, 1)?)),
+        (
+            "hht_alpha α = −⅓",
+            Box::new(Newmark::hht_alpha(-1.0 / 3.0, 1)?),
+        ),
+    ];
+    for (k, (label, mut st)) in others.into_iter().enumerate() {
+        let mut pts = Vec::new();
+        for &om in &omegas {
+            let rho = spectral_radius(st.as_mut(), om, 0.0)?;
+            if rho.is_finite() {
+                pts.push((om, rho));
+            }
+        }
+        let mut ser = Series::indexed(4 + k, label, pts);
+        ser.marker_every = 6;
+        f.series.push(ser);
     }
     Ok(Page::grid(vec![f], 1, (980, 560)))
 }
@@ -611,8 +636,11 @@ fn alpha_section(r: &NewmarkReport, b: &mut String) {
         "\n![generalized-α ρ(Ω)](newmark/generalized_alpha_rho.png)\n\n\
          **Take away:** ρ∞ is the one knob: ρ∞ = 1 is the trapezoidal rule (no dissipation), \
          ρ∞ = 0 annihilates the highest frequencies in one step (asymptotic annihilation), and \
-         between them generalized-α keeps ρ close to 1 up to Ω ≈ 1 — less low-frequency \
-         damping than HHT-α or WBZ-α at the same ρ∞, which is what Chung and Hulbert optimised.\n"
+         between them generalized-α keeps ρ close to 1 up to Ω ≈ 1. At ρ∞ = 0.5 its α_m is 0 \
+         and it *is* HHT-α with α = −⅓ (the two curves coincide); at ρ∞ = 0.8 it damps the \
+         low frequencies less than HHT-α with α = −0.1 (ρ∞ = 9/11) while damping the high ones \
+         about as much — the trade-off Chung and Hulbert optimised. Average acceleration is \
+         generalized-α at ρ∞ = 1.\n"
     );
 }
 
