@@ -145,8 +145,10 @@ impl Writer {
         dir: &str,
         stem: &str,
     ) -> Result<(), StudyError> {
-        // Timing figures (machine-dependent, never committed) get no SVG.
-        self.page_as(page, dir, stem, !dir.starts_with("timings"))
+        // PNG for the report and JSON for the data; an SVG beside every PNG
+        // would cost a third of the report's 10 MB budget (`page_as` writes
+        // one where wanted).
+        self.page_as(page, dir, stem, false)
     }
 
     /// [`Writer::page`], with or without the SVG (the PNG and the JSON are

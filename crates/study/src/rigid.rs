@@ -72,6 +72,9 @@ pub struct RigidBodyFile {
     pub impacts: [usize; 2],
 }
 
+/// The scenes shown animated in the report.
+pub const ANIMATED: [&str; 2] = ["dice", "bowling"];
+
 /// The rigid-body study as a sweep of one unit.
 pub struct RigidStudy;
 
@@ -116,6 +119,16 @@ impl Sweep for RigidStudy {
             let Some(name) = p.file_name().and_then(|n| n.to_str()) else {
                 continue;
             };
+            // Two animations in the report (the size budget); the other
+            // scenes show their last frame.
+            if name.ends_with(".gif") && !ANIMATED.iter().any(|a| name == format!("{a}.gif")) {
+                std::fs::remove_file(p).map_err(|source| StudyError::Io {
+                    action: "removing",
+                    path: p.to_path_buf(),
+                    source,
+                })?;
+                continue;
+            }
             if name == "rigid_body.json" {
                 // Filed at the top level with the schema version instead.
                 std::fs::remove_file(p).map_err(|source| StudyError::Io {
@@ -131,6 +144,22 @@ impl Sweep for RigidStudy {
                 let mut v: serde_json::Value = serde_json::from_str(&text)?;
                 if let Some(o) = v.as_object_mut() {
                     o.insert("schema_version".into(), SCHEMA_VERSION.into());
+                    // The renderer lists its files by path (inside the
+                    // staging directory): make them relative to the report,
+                    // and keep only those the report keeps, so the record
+                    // is the same from run to run.
+                    if let Some(serde_json::Value::Array(list)) = o.get_mut("files") {
+                        let kept = |f: &str| {
+                            !f.ends_with(".gif") || ANIMATED.iter().any(|a| f == format!("{a}.gif"))
+                        };
+                        *list = list
+                            .iter()
+                            .filter_map(|x| x.as_str())
+                            .filter_map(|x| std::path::Path::new(x).file_name()?.to_str())
+                            .filter(|f| kept(f))
+                            .map(|f| serde_json::Value::String(format!("rigid/{f}")))
+                            .collect();
+                    }
                 }
                 crate::output::write_bytes(p, serde_json::to_string(&v)?.as_bytes())?;
                 Kind::SceneData
@@ -276,7 +305,15 @@ fn section(r: &RigidBodyReport) -> Section {
             .join(", ")
     );
     for name in rigid::study::SCENES {
-        let _ = writeln!(b, "### {name}\n\n![{name}](rigid/{name}.gif)\n");
+        if ANIMATED.contains(&name) {
+            let _ = writeln!(b, "### {name}\n\n![{name}](rigid/{name}.gif)\n");
+        } else {
+            let _ = writeln!(
+                b,
+                "### {name}\n\n![{name}, last frame](rigid/{name}_end.png)\n\n\
+                 (The animation: `cargo run --release -p rigid --example rigid_study -- DIR`.)\n"
+            );
+        }
     }
     Section {
         title: "Rigid bodies".into(),
