@@ -39,6 +39,15 @@ pub fn write_bytes(path: &Path, bytes: &[u8]) -> Result<(), StudyError> {
     })
 }
 
+/// Remove a file, naming the path in the error.
+pub fn remove_file(path: &Path) -> Result<(), StudyError> {
+    std::fs::remove_file(path).map_err(|source| StudyError::Io {
+        action: "removing",
+        path: path.to_path_buf(),
+        source,
+    })
+}
+
 /// Read a file to a string, naming the path in the error.
 pub fn read_text(path: &Path) -> Result<String, StudyError> {
     std::fs::read_to_string(path).map_err(|source| StudyError::Io {

@@ -75,6 +75,13 @@ pub struct RigidBodyFile {
 /// The scenes shown animated in the report.
 pub const ANIMATED: [&str; 2] = ["dice", "bowling"];
 
+/// Does the report keep this file of the rigid crate's output? Every file
+/// but the animations of scenes not in [`ANIMATED`].
+fn kept(name: &str) -> bool {
+    name.strip_suffix(".gif")
+        .is_none_or(|scene| ANIMATED.contains(&scene))
+}
+
 /// The rigid-body study as a sweep of one unit.
 pub struct RigidStudy;
 
@@ -121,21 +128,13 @@ impl Sweep for RigidStudy {
             };
             // Two animations in the report (the size budget); the other
             // scenes show their last frame.
-            if name.ends_with(".gif") && !ANIMATED.iter().any(|a| name == format!("{a}.gif")) {
-                std::fs::remove_file(p).map_err(|source| StudyError::Io {
-                    action: "removing",
-                    path: p.to_path_buf(),
-                    source,
-                })?;
+            if !kept(name) {
+                crate::output::remove_file(p)?;
                 continue;
             }
             if name == "rigid_body.json" {
                 // Filed at the top level with the schema version instead.
-                std::fs::remove_file(p).map_err(|source| StudyError::Io {
-                    action: "removing",
-                    path: p.to_path_buf(),
-                    source,
-                })?;
+                crate::output::remove_file(p)?;
                 continue;
             }
             let kind = if name.ends_with(".json") {
@@ -149,9 +148,6 @@ impl Sweep for RigidStudy {
                     // and keep only those the report keeps, so the record
                     // is the same from run to run.
                     if let Some(serde_json::Value::Array(list)) = o.get_mut("files") {
-                        let kept = |f: &str| {
-                            !f.ends_with(".gif") || ANIMATED.iter().any(|a| f == format!("{a}.gif"))
-                        };
                         *list = list
                             .iter()
                             .filter_map(|x| x.as_str())

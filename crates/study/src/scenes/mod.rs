@@ -212,11 +212,7 @@ fn run_one_scene(
         // The report shows the animation and PNG stills; the renderer's
         // SVG stills would cost a tenth of the 10 MB budget.
         if name.ends_with(".svg") {
-            std::fs::remove_file(f).map_err(|source| StudyError::Io {
-                action: "removing",
-                path: f.clone(),
-                source,
-            })?;
+            crate::output::remove_file(f)?;
             continue;
         }
         let rel = format!("{prefix}/{}", name.replace('\\', "/"));
