@@ -269,7 +269,9 @@ impl<F: Force + 'static> Simulation<F> {
         self.emitters = emitters;
         let t = self.t;
         self.update_emitters(t);
-        self.reset_budget();
+        // The births at t₀ are part of E(0), not energy carried in later:
+        // counting them in `emitted` too would start the budget at −E(0).
+        self.restart_budget();
         self
     }
 

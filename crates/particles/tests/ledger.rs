@@ -237,3 +237,39 @@ fn the_room_budget_closes_as_dt_shrinks() {
     assert!(rel[3] < 0.02, "{rel:?}");
     assert!(slope(&dts, &rel) > 0.7, "{rel:?}");
 }
+
+/// Particles an emitter gives birth to at t₀ are part of E(0): the budget
+/// starts at zero residual with nothing booked as emitted, and the
+/// residual after that is the integrator's error only, so it shrinks in
+/// proportion to Δt (symplectic Euler under gravity: the ledger's only
+/// entries are the births, each carrying exactly the energy it adds).
+#[test]
+fn births_at_the_start_are_in_e0_and_later_births_are_booked_exactly() {
+    let run = |dt: f64| {
+        let json = format!(
+            r#"{{ "name": "e", "integrator": "symplectic_euler", "dt": {dt}, "t_end": 0.5,
+                 "emitters": [ {{ "position": [0.0, 1.0, 0.0], "direction": [0.0, 1.0, 0.0],
+                   "spread": 0.3, "speed": 3.0, "rate": 200.0, "lifetime": 10.0,
+                   "mass": 0.01, "radius": 0.01, "seed": 3 }} ],
+                 "forces": {{ "gravity": [0.0, -9.81, 0.0] }} }}"#
+        );
+        let sc = Scene::from_json(&json).unwrap();
+        let mut sim = sc.simulation().unwrap();
+        let i0 = sim.invariants();
+        assert!(i0.total > 0.0, "no particle born at t0");
+        assert_eq!(i0.ledger.emitted, 0.0);
+        assert_eq!(i0.residual, 0.0);
+        let mut worst: f64 = 0.0;
+        let mut scale: f64 = 0.0;
+        while sim.t() < 0.5 - 1e-12 {
+            sim.step().unwrap();
+            let i = sim.invariants();
+            worst = worst.max(i.residual.abs());
+            scale = scale.max(i.total.abs() + i.ledger.emitted.abs());
+        }
+        worst / scale
+    };
+    let (a, b) = (run(2e-3), run(5e-4));
+    assert!(a < 1e-2, "residual {a} of the scale at dt = 2e-3");
+    assert!(b < 0.4 * a, "residual {a} -> {b}: not O(dt)");
+}

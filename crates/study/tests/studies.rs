@@ -765,3 +765,43 @@ fn multistep_stability_from_roots_and_by_stepping() {
     let bdf7 = rows.iter().find(|r| r.id == "bdf" && r.order == 7).unwrap();
     assert!(!bdf7.zero_stable);
 }
+
+/// The study's guard is what keeps a blow-up out of the report: every
+/// shipped scene runs to its end under it (with its own integrator), and
+/// the cloth stepped by `forward_euler` — unstable for its springs at this
+/// Δt (the stiff-spring study predicts a limit far below 10⁻³ s) — is
+/// stopped by it with the bound named, long before its end time.
+#[test]
+fn the_study_guard_stops_a_blow_up_and_passes_the_shipped_scenes() {
+    use particles::{ParticleError, Scene, run_scene};
+    use study::scenes::{STUDY_GUARD, scene_paths, with_study_guard};
+    for path in scene_paths().unwrap() {
+        let mut spec = Scene::load(&path).unwrap().spec;
+        spec.guard = with_study_guard(spec.guard);
+        assert!(spec.guard.energy.is_some() && spec.guard.stretch.is_some());
+        let scene = Scene::from_spec(spec).unwrap();
+        let out = run_scene(&scene, None);
+        assert!(out.is_ok(), "{}: {:?}", path.display(), out.err());
+    }
+    let mut spec = Scene::load(study::scenes::scene_dir().join("cloth.json"))
+        .unwrap()
+        .spec;
+    spec.integrator = "forward_euler".into();
+    spec.guard = STUDY_GUARD;
+    let t_end = spec.t_end;
+    let err = run_scene(&Scene::from_spec(spec).unwrap(), None).unwrap_err();
+    match err {
+        ParticleError::GuardTripped {
+            what,
+            value,
+            bound,
+            t,
+            ..
+        } => {
+            assert!(what == "energy" || what == "stretch", "{what}");
+            assert!(value > bound, "{value} <= {bound}");
+            assert!(t < t_end, "tripped at the end ({t})");
+        }
+        e => panic!("expected GuardTripped, got {e}"),
+    }
+}

@@ -38,7 +38,28 @@ use crate::sweep::Sweep;
 use crate::{Config, SCHEMA_VERSION, StudyError};
 use ode::mechanical::{FirstOrder, MechanicalSystem};
 use ode::{Catalog, OdeSystem};
-use particles::{ParticleSystem, Particles, Path as Trajectory, Scene, Spring, Springs};
+use particles::{Guard, ParticleSystem, Particles, Path as Trajectory, Scene, Spring, Springs};
+
+/// The guard every scene of the study runs under, bound by bound where the
+/// scene file sets none: a run whose ledger cannot explain half of the
+/// energy in play (energy the integrator made or lost), or whose springs
+/// stretch by more than 30 %, ends with [`particles::ParticleError::GuardTripped`]
+/// at the first such step instead of filing a blown-up animation. The
+/// shipped scenes stay well inside it (largest budget residual 0.27 of the
+/// energy scale, `magnets`); the cloth run with `forward_euler` (energy
+/// 21.9 → 58.9 J, springs stretched 44 %) trips it.
+pub const STUDY_GUARD: Guard = Guard {
+    energy: Some(0.5),
+    stretch: Some(0.3),
+};
+
+/// `g` with every bound it leaves unset taken from [`STUDY_GUARD`].
+pub fn with_study_guard(g: Guard) -> Guard {
+    Guard {
+        energy: g.energy.or(STUDY_GUARD.energy),
+        stretch: g.stretch.or(STUDY_GUARD.stretch),
+    }
+}
 
 /// One scene run.
 #[derive(Debug, Clone, Serialize, Deserialize)]
@@ -55,6 +76,10 @@ pub struct SceneRun {
     pub t_end: f64,
     /// Steps taken.
     pub steps: u64,
+    /// The guard the run was held to ([`with_study_guard`] of the scene
+    /// file's own).
+    #[serde(default)]
+    pub guard: Guard,
     /// Files the renderer wrote (relative to the reports directory).
     pub files: Vec<String>,
     /// Largest |E(t) − E(0)|/|E(0)| (physical dissipation and work included,
@@ -186,6 +211,7 @@ fn run_one_scene(
     // The report's animations keep at most 30 frames (the scene files ask
     // for up to 80; the report's size budget is 10 MB).
     let mut spec = scene.spec.clone();
+    spec.guard = with_study_guard(spec.guard);
     spec.output.gif_frames = spec.output.gif_frames.min(30);
     if quick {
         spec.t_end = (spec.t_end * 0.1).max(spec.dt * 10.0);
@@ -271,6 +297,7 @@ fn run_one_scene(
             description: scene.spec.description.clone(),
             integrator: res.report.integrator.clone(),
             steps: res.report.steps,
+            guard: scene.spec.guard,
             dt: scene.spec.dt,
             t_end: scene.spec.t_end,
             files,
@@ -921,6 +948,16 @@ pub fn write(r: &ScenesReport, cfg: &Config, w: &mut Writer) -> Result<Vec<Secti
          play (the largest of |E(0)|, |E(t)|, dissipated, work in) — what is left is the \
          integrator's own energy error. Powers are integrated by the trapezoidal rule over the \
          steps; collision energy is measured across each hook.\n"
+    );
+    let _ = writeln!(
+        b,
+        "**Guarded runs.** Every run is held to a guard checked after each step: the budget \
+         residual over the energy scale at most {}, the largest relative spring extension \
+         (|d| − L)/L at most {} (bounds a scene file sets itself take precedence). A run past \
+         either ends the study with an error naming the bound, the value, t and the step, so \
+         no animation below shows a blow-up. (The cloth with `forward_euler` trips it.)\n",
+        opt(STUDY_GUARD.energy, 1),
+        opt(STUDY_GUARD.stretch, 1)
     );
     let _ = writeln!(
         b,
