@@ -42,11 +42,13 @@
 //! ```
 
 mod brusselator;
+mod custom;
 mod linear;
 mod nonlinear;
 mod stiff;
 
 pub use brusselator::Brusselator1d;
+pub use custom::Custom;
 pub use linear::{DampedOscillator, HarmonicOscillator, Heat1d, LinearComplex, LinearScalar};
 pub use nonlinear::{Kepler, Lorenz, RiccatiManufactured, Robertson, VanDerPol};
 pub use stiff::{Hires, Oregonator};
