@@ -272,11 +272,13 @@ fn studies_pick_up_a_registered_embedded_pair() {
     );
     let wp_opts = work_precision::Options::new(true);
     let mut runs = Vec::new();
-    for (pi, (name, stiff)) in work_precision::PROBLEMS.iter().enumerate() {
+    for (name, stiff) in work_precision::PROBLEMS {
         if !stiff {
+            let p = odelab::ode::problems::by_name(name).unwrap();
             let r = work_precision::reference(name).unwrap();
             runs.push(
-                work_precision::run_one(&cat, "heun_euler_facade", pi, &r, &wp_opts).unwrap(),
+                work_precision::run_one(&cat, "heun_euler_facade", p.as_ref(), &r, &wp_opts)
+                    .unwrap(),
             );
         }
     }

@@ -39,6 +39,9 @@ use crate::plot::{Axis, Figure, Page, Series};
 use crate::report::{Section, opt};
 use crate::sweep::Sweep;
 use crate::{Config, SCHEMA_VERSION, StudyError};
+use std::sync::Arc;
+
+use crate::problems::ProblemSet;
 use ode::problems::Problem;
 use ode::{Catalog, DynStepper, integrate_fixed};
 
@@ -625,13 +628,25 @@ fn reason(
     )
 }
 
-/// Run every method on every problem with an exact solution.
+/// Run every method on every problem of the standard set with an exact
+/// solution ([`analyze_problems`] of [`ProblemSet::standard`]).
 pub fn analyze(catalog: &Catalog, opts: &Options) -> Result<ConvergenceReport, StudyError> {
+    analyze_problems(catalog, &ProblemSet::standard(), opts)
+}
+
+/// Run every method on every convergence problem of `set` (its built-in
+/// and user problems with an exact solution), in parallel.
+pub fn analyze_problems(
+    catalog: &Catalog,
+    set: &ProblemSet,
+    opts: &Options,
+) -> Result<ConvergenceReport, StudyError> {
     use rayon::prelude::*;
-    let jobs = jobs(catalog, opts);
+    let probs = set.convergence();
+    let jobs = jobs(catalog, &probs, opts);
     let runs = jobs
         .par_iter()
-        .map(|(p, m)| run_one(catalog, m, problems()[*p].as_ref(), opts))
+        .map(|(p, m)| run_one(catalog, m, probs[*p].as_ref(), opts))
         .collect::<Result<Vec<_>, _>>()?;
     Ok(ConvergenceReport {
         schema_version: SCHEMA_VERSION,
@@ -642,8 +657,7 @@ pub fn analyze(catalog: &Catalog, opts: &Options) -> Result<ConvergenceReport, S
 }
 
 /// (problem index, method id) of every run, problem-major.
-fn jobs(catalog: &Catalog, opts: &Options) -> Vec<(usize, String)> {
-    let probs = problems();
+fn jobs(catalog: &Catalog, probs: &[Arc<dyn Problem>], opts: &Options) -> Vec<(usize, String)> {
     let mut v = Vec::new();
     for (pi, p) in probs.iter().enumerate() {
         if opts.skip_stiff && p.is_stiff() {
@@ -656,37 +670,44 @@ fn jobs(catalog: &Catalog, opts: &Options) -> Vec<(usize, String)> {
     v
 }
 
+/// The sweep's problems and its (problem index, method) jobs.
+pub struct Shared {
+    problems: Vec<Arc<dyn Problem>>,
+    jobs: Vec<(usize, String)>,
+}
+
 /// The convergence study as a sweep over (problem, method).
 pub struct ConvergenceStudy;
 
 impl Sweep for ConvergenceStudy {
     const ID: &'static str = "convergence";
-    type Shared = Vec<(usize, String)>;
+    type Shared = Shared;
     type Unit = Run;
     type Report = ConvergenceReport;
 
     fn prepare(cfg: &Config) -> Result<Self::Shared, StudyError> {
-        Ok(jobs(&cfg.catalog, &Options::new(cfg.quick)))
+        let problems = cfg.problems.convergence();
+        let jobs = jobs(&cfg.catalog, &problems, &Options::new(cfg.quick));
+        Ok(Shared { problems, jobs })
     }
-    fn keys(_cfg: &Config, jobs: &Self::Shared) -> Vec<String> {
-        let probs = problems();
-        jobs.iter()
-            .map(|(p, m)| format!("{}/{m}", probs[*p].name()))
+    fn keys(_cfg: &Config, s: &Self::Shared) -> Vec<String> {
+        s.jobs
+            .iter()
+            .map(|(p, m)| format!("{}/{m}", s.problems[*p].name()))
             .collect()
     }
     fn run_unit(
         cfg: &Config,
-        jobs: &Self::Shared,
+        s: &Self::Shared,
         index: usize,
         _out: &std::path::Path,
     ) -> Result<(Run, Vec<FileEntry>), StudyError> {
-        let (p, m) = &jobs[index];
-        let probs = problems();
+        let (p, m) = &s.jobs[index];
         Ok((
             run_one(
                 &cfg.catalog,
                 m,
-                probs[*p].as_ref(),
+                s.problems[*p].as_ref(),
                 &Options::new(cfg.quick),
             )?,
             Vec::new(),
@@ -714,7 +735,14 @@ impl Sweep for ConvergenceStudy {
     }
 }
 
-fn family_figure(problem: &str, family: &str, runs: &[&Run]) -> Figure {
+/// The convergence figure of one problem and one family, as the report
+/// draws it: error at t₁ against Δt on log-log axes, one series per run
+/// labelled with its fitted order and expected order p (failed runs as
+/// crosses), and beside each fit window a dotted line of the theoretical
+/// slope p. Public so that runs of a user's own problem or method
+/// ([`run_one`], [`analyze_problems`]) can be drawn the same way
+/// ([`crate::plot::save_page`] writes it).
+pub fn figure(problem: &str, family: &str, runs: &[&Run]) -> Figure {
     let all_dt = runs.iter().flat_map(|r| r.dts.iter().copied());
     let all_err = runs
         .iter()
@@ -775,7 +803,7 @@ fn families(runs: &[&Run]) -> Vec<String> {
 /// Write figures, `convergence.json` and the README section.
 pub fn write(
     r: &ConvergenceReport,
-    _cfg: &Config,
+    cfg: &Config,
     w: &mut Writer,
 ) -> Result<Vec<Section>, StudyError> {
     w.json("convergence.json", Kind::Report, r)?;
@@ -812,13 +840,16 @@ pub fn write(
         r.work_cap as f64
     );
     let mut summary = (0usize, 0usize);
+    if let Some(note) = crate::problems::user_note(&cfg.problems, &problems, "its exact solution") {
+        let _ = writeln!(b, "{note}");
+    }
     for prob in &problems {
         let runs: Vec<&Run> = r.runs.iter().filter(|x| x.problem == *prob).collect();
         let panels: Vec<Figure> = families(&runs)
             .iter()
             .map(|f| {
                 let mine: Vec<&Run> = runs.iter().copied().filter(|x| &x.family == f).collect();
-                family_figure(prob, f, &mine)
+                figure(prob, f, &mine)
             })
             .collect();
         let cols = panels.len().min(3);

@@ -43,6 +43,7 @@ pub mod methods;
 pub mod newmark;
 pub mod output;
 pub mod plot;
+pub mod problems;
 pub mod progress;
 pub mod report;
 pub mod rigid;
@@ -128,6 +129,28 @@ pub enum StudyError {
     /// A malformed `--methods` list.
     #[error("{0}")]
     BadMethods(String),
+    /// A `--problems` name that is in no problem set.
+    #[error(
+        "unknown problem `{name}`{}; valid problems: {}",
+        suggestion.as_ref().map_or(String::new(), |s| format!(" (did you mean `{s}`?)")),
+        valid.join(", ")
+    )]
+    UnknownProblem {
+        /// The name given.
+        name: String,
+        /// The nearest valid name, if close.
+        suggestion: Option<String>,
+        /// Every valid name.
+        valid: Vec<String>,
+    },
+    /// A problem that cannot be added to a [`problems::ProblemSet`].
+    #[error("problem `{name}`: {reason}")]
+    BadProblem {
+        /// Its name.
+        name: String,
+        /// What is wrong.
+        reason: String,
+    },
     /// Shards that cannot be merged.
     #[error("cannot merge: {0}")]
     Merge(String),
@@ -245,6 +268,9 @@ pub struct Config {
     pub catalog: Catalog,
     /// The second-order (mechanical) schemes to study.
     pub mechanical: Vec<MechEntry>,
+    /// The problems of the convergence and work-precision studies: the
+    /// built-in sets, and any added with [`problems::ProblemSet::add`].
+    pub problems: problems::ProblemSet,
     /// The `--methods` filter applied, if any (recorded in the manifest).
     pub methods: Option<Vec<String>>,
     /// Compute only this slice of every sweep (writes partial results).
@@ -261,6 +287,7 @@ impl Config {
             log: false,
             catalog: Catalog::standard(),
             mechanical: ode::mechanical::catalog(),
+            problems: problems::ProblemSet::standard(),
             methods: None,
             shard: None,
         }
@@ -392,6 +419,17 @@ pub fn run(studies: &[Study], cfg: &Config) -> Result<Summary, StudyError> {
 /// Merge the partial results in `dirs` (from `--shard K/N` runs with equal
 /// settings) into the report in `out`: the same files a single run writes.
 pub fn merge(dirs: &[PathBuf], out: PathBuf, log: bool) -> Result<Summary, StudyError> {
+    let mut cfg = Config::new(out);
+    cfg.log = log;
+    merge_with(cfg, dirs)
+}
+
+/// [`merge`] into `cfg.out` with the catalogs and problems of `cfg` (for
+/// shards of a run that registered its own methods or added its own
+/// problems: the merge needs them to write the report). The shards'
+/// `--quick` and `--methods` settings are applied to `cfg`; a problem the
+/// shards ran that `cfg` lacks is an error.
+pub fn merge_with(mut cfg: Config, dirs: &[PathBuf]) -> Result<Summary, StudyError> {
     let parts = sweep::load(dirs)?;
     let Some(first) = parts.first() else {
         return Err(StudyError::Merge(
@@ -412,11 +450,19 @@ pub fn merge(dirs: &[PathBuf], out: PathBuf, log: bool) -> Result<Summary, Study
             )));
         }
     }
-    let mut cfg = Config::new(out);
     cfg.quick = settings.quick;
-    cfg.log = log;
     if let Some(ids) = &settings.methods {
         cfg.filter_methods(ids)?;
+    }
+    if let Some(names) = &settings.problems {
+        if let Some(missing) = names.iter().find(|n| cfg.problems.get(n).is_none()) {
+            return Err(StudyError::Merge(format!(
+                "the shards ran problem `{missing}`, which this merge's configuration lacks \
+                 (merge with study::merge_with and a Config holding it)"
+            )));
+        }
+        cfg.problems
+            .retain(|e| names.iter().any(|n| n == e.problem.name()));
     }
     let studies: Vec<Study> = Study::EACH
         .into_iter()

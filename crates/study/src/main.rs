@@ -22,6 +22,10 @@ struct Cli {
     /// Only these method ids (comma separated; see `study list`).
     #[arg(long, global = true)]
     methods: Option<String>,
+    /// Only these problems in the convergence and work-precision studies
+    /// (comma separated names, e.g. `kepler,robertson`).
+    #[arg(long, global = true)]
+    problems: Option<String>,
     /// Compute only the K-th of N deterministic slices of every sweep and
     /// write partial results (merge them with `study merge`).
     #[arg(long, global = true, value_name = "K/N")]
@@ -101,6 +105,10 @@ fn run(cli: Cli) -> Result<(), study::StudyError> {
         let ids = study::methods::parse_list(raw)?;
         study::methods::validate(&cfg, &ids, &studies)?;
         cfg.filter_methods(&ids)?;
+    }
+    if let Some(raw) = &cli.problems {
+        let names = study::methods::parse_list(raw)?;
+        cfg.problems.filter(&names)?;
     }
     let s = study::run(&studies, &cfg)?;
     if cli.shard.is_some() {

@@ -133,7 +133,7 @@ pub fn parse_list(raw: &str) -> Result<Vec<String>, StudyError> {
     let ids: Vec<String> = raw.split(',').map(|s| s.trim().to_string()).collect();
     if ids.iter().any(String::is_empty) {
         return Err(StudyError::BadMethods(format!(
-            "--methods {raw:?} has an empty id (ids are separated by commas)"
+            "{raw:?} has an empty id (ids and problem names are separated by commas)"
         )));
     }
     Ok(ids)

@@ -106,6 +106,10 @@ pub struct Settings {
     pub quick: bool,
     /// `--methods`, if given.
     pub methods: Option<Vec<String>>,
+    /// Names of the convergence and work-precision problems (`null` in
+    /// partials written before user problems existed).
+    #[serde(default)]
+    pub problems: Option<Vec<String>>,
     /// Version of the `study` crate.
     pub version: String,
 }
@@ -116,6 +120,7 @@ impl Settings {
         Settings {
             quick: cfg.quick,
             methods: cfg.methods.clone(),
+            problems: Some(cfg.problems.names().into_iter().map(String::from).collect()),
             version: env!("CARGO_PKG_VERSION").to_string(),
         }
     }

@@ -37,6 +37,9 @@ use crate::report::Section;
 use crate::sweep::Sweep;
 use crate::{Config, SCHEMA_VERSION, StudyError};
 use ode::driver::{FixedSpan, integrate_fixed_output};
+use std::sync::Arc;
+
+use crate::problems::ProblemSet;
 use ode::problems::Problem;
 use ode::{Catalog, Ivp, OdeSystem, Output, Scheme, SolveOptions};
 
@@ -231,13 +234,13 @@ impl Options {
     }
 }
 
-/// Owns a problem and counts its right-hand-side evaluations.
-struct Counting {
-    p: Box<dyn Problem>,
+/// Counts a problem's right-hand-side evaluations.
+struct Counting<'a> {
+    p: &'a dyn Problem,
     rhs: Cell<u64>,
 }
 
-impl OdeSystem for Counting {
+impl OdeSystem for Counting<'_> {
     fn dim(&self) -> usize {
         self.p.dim()
     }
@@ -339,11 +342,17 @@ fn max_rel(a: &[Vec<f64>], b: &[Vec<f64>], scale: &[f64]) -> f64 {
         .fold(0.0, f64::max)
 }
 
+/// The reference trajectory of a built-in problem by name
+/// ([`reference_for`]).
+pub fn reference(name: &str) -> Result<Reference, StudyError> {
+    reference_for(problem(name)?.as_ref())
+}
+
 /// The reference trajectory: exact where known, else `ode_solvers`'
 /// DOP853 restarted at every output time; plus the cross-check.
-pub fn reference(name: &str) -> Result<Reference, StudyError> {
-    let p = problem(name)?;
-    let (t0, t1) = span(p.as_ref());
+pub fn reference_for(p: &dyn Problem) -> Result<Reference, StudyError> {
+    let name = p.name();
+    let (t0, t1) = span(p);
     let times = output_times(t0, t1);
     let n = p.dim();
     let mut trajectory = Vec::new();
@@ -360,7 +369,7 @@ pub fn reference(name: &str) -> Result<Reference, StudyError> {
         let mut ta = t0;
         let mut steps = 0u64;
         for &tb in &times {
-            let (yb, s) = dop853_segment(p.as_ref(), ta, tb, &ya)?;
+            let (yb, s) = dop853_segment(p, ta, tb, &ya)?;
             steps += s as u64;
             trajectory.push(yb.clone());
             (ta, ya) = (tb, yb);
@@ -377,7 +386,7 @@ pub fn reference(name: &str) -> Result<Reference, StudyError> {
             if m > 0.0 { m } else { 1.0 }
         })
         .collect();
-    let cross_check = cross_check(p.as_ref(), t0, t1, &times, &trajectory, &scale);
+    let cross_check = cross_check(p, t0, t1, &times, &trajectory, &scale);
     Ok(Reference {
         problem: name.into(),
         how,
@@ -415,8 +424,7 @@ fn cross_check(
         ..Default::default()
     };
     let how = format!("{id} (this crate), rtol = {rtol:e}, atol = {atol:e}");
-    let owned = problem(p.name()).ok()?;
-    let sys: &(dyn OdeSystem + 'static) = owned.as_ref();
+    let sys: &dyn OdeSystem = p;
     Some(
         match cat.solve(
             &Ivp::new(sys, (t0, t1), &p.y0()),
@@ -474,7 +482,7 @@ fn solve_once(
     catalog: &Catalog,
     method: &str,
     scheme: &Scheme,
-    sys: &(dyn OdeSystem + 'static),
+    sys: &dyn OdeSystem,
     p: &dyn Problem,
     max_steps: u64,
 ) -> Result<(Vec<Vec<f64>>, u64), String> {
@@ -540,16 +548,16 @@ fn settings(catalog: &Catalog, id: &str, p: &dyn Problem, opts: &Options) -> Vec
     }
 }
 
-/// Sweep one method on one problem (errors and work; no timing).
+/// Sweep one method on one problem (errors and work; no timing) against
+/// its reference ([`reference_for`]); `stiff` files it in the stiff set.
 pub fn run_one(
     catalog: &Catalog,
     id: &str,
-    pi: usize,
+    p: &dyn Problem,
     r: &Reference,
     opts: &Options,
 ) -> Result<Run, StudyError> {
-    let (name, stiff) = PROBLEMS[pi];
-    let p = problem(name)?;
+    let (name, stiff) = (p.name(), p.is_stiff());
     let family = catalog
         .entries()
         .iter()
@@ -557,13 +565,13 @@ pub fn run_one(
         .map_or_else(|| "unknown".into(), |e| format!("{:?}", e.family));
     let adaptive = catalog.is_adaptive(id);
     let mut points = Vec::new();
-    for (scheme, setting) in settings(catalog, id, p.as_ref(), opts) {
+    for (scheme, setting) in settings(catalog, id, p, opts) {
         let sys = Counting {
-            p: problem(name)?,
+            p,
             rhs: Cell::new(0),
         };
         let budget = if adaptive { opts.max_steps } else { u64::MAX };
-        let res = solve_once(catalog, id, &scheme, &sys, p.as_ref(), budget);
+        let res = solve_once(catalog, id, &scheme, &sys, p, budget);
         let rhs_evals = sys.rhs.get();
         points.push(match res {
             Ok((traj, steps)) => match errors(&traj, r) {
@@ -618,13 +626,13 @@ pub fn run_one(
 
 /// Time every point of `run` serially: at least `min_runs` solves, more
 /// (up to `max_runs`) while under the budget; median and spread.
-pub fn time_run(catalog: &Catalog, run: &mut Run, opts: &Options) -> Result<(), StudyError> {
-    let pi = PROBLEMS
-        .iter()
-        .position(|(n, _)| *n == run.problem)
-        .ok_or_else(|| StudyError::Plot(format!("problem {} missing", run.problem)))?;
-    let p = problem(PROBLEMS[pi].0)?;
-    let pts = settings(catalog, &run.method, p.as_ref(), opts);
+pub fn time_run(
+    catalog: &Catalog,
+    run: &mut Run,
+    p: &dyn Problem,
+    opts: &Options,
+) -> Result<(), StudyError> {
+    let pts = settings(catalog, &run.method, p, opts);
     for (pt, (scheme, _)) in run.points.iter_mut().zip(pts) {
         let budget = if run.mode == "adaptive" {
             opts.max_steps
@@ -637,8 +645,8 @@ pub fn time_run(catalog: &Catalog, run: &mut Run, opts: &Options) -> Result<(), 
             || (times.len() < opts.max_runs as usize && spent < opts.timing_budget)
         {
             let start = Instant::now();
-            let sys: &(dyn OdeSystem + 'static) = p.as_ref();
-            let r = solve_once(catalog, &run.method, &scheme, sys, p.as_ref(), budget);
+            let sys: &dyn OdeSystem = p;
+            let r = solve_once(catalog, &run.method, &scheme, sys, p, budget);
             let s = start.elapsed().as_secs_f64();
             std::hint::black_box(r.ok());
             times.push(s);
@@ -662,9 +670,9 @@ pub fn time_run(catalog: &Catalog, run: &mut Run, opts: &Options) -> Result<(), 
 }
 
 /// Every (problem index, method) job, problem-major.
-fn jobs(catalog: &Catalog) -> Vec<(usize, String)> {
+fn jobs(catalog: &Catalog, problems: usize) -> Vec<(usize, String)> {
     let mut v = Vec::new();
-    for pi in 0..PROBLEMS.len() {
+    for pi in 0..problems {
         for id in catalog.ids() {
             v.push((pi, id.to_string()));
         }
@@ -672,26 +680,38 @@ fn jobs(catalog: &Catalog) -> Vec<(usize, String)> {
     v
 }
 
-/// Every (problem, method) run of the study on a catalog, in parallel,
-/// without sharding or timing (tests and library use; errors and work
-/// only, as [`run_one`]).
+/// Every (problem, method) run of the study on a catalog over the built-in
+/// problems ([`analyze_problems`] of [`ProblemSet::standard`]).
 pub fn analyze(catalog: &Catalog, opts: &Options) -> Result<Vec<Run>, StudyError> {
+    analyze_problems(catalog, &ProblemSet::standard(), opts)
+}
+
+/// Every (problem, method) run over the work-precision problems of `set`,
+/// in parallel, without sharding or timing (tests and library use; errors
+/// and work only, as [`run_one`]).
+pub fn analyze_problems(
+    catalog: &Catalog,
+    set: &ProblemSet,
+    opts: &Options,
+) -> Result<Vec<Run>, StudyError> {
     use rayon::prelude::*;
-    let references = PROBLEMS
+    let problems = set.work_precision();
+    let references = problems
         .par_iter()
-        .map(|(n, _)| reference(n))
+        .map(|p| reference_for(p.as_ref()))
         .collect::<Result<Vec<_>, _>>()?;
-    jobs(catalog)
+    jobs(catalog, problems.len())
         .par_iter()
-        .map(|(pi, id)| run_one(catalog, id, *pi, &references[*pi], opts))
+        .map(|(pi, id)| run_one(catalog, id, problems[*pi].as_ref(), &references[*pi], opts))
         .collect()
 }
 
 /// The work-precision study as a sweep over (problem, method).
 pub struct WorkPrecisionStudy;
 
-/// Shared inputs: the jobs and the references.
+/// Shared inputs: the problems, the jobs and the references.
 pub struct Shared {
+    problems: Vec<Arc<dyn Problem>>,
     jobs: Vec<(usize, String)>,
     references: Vec<Reference>,
 }
@@ -704,19 +724,21 @@ impl Sweep for WorkPrecisionStudy {
 
     fn prepare(cfg: &Config) -> Result<Shared, StudyError> {
         use rayon::prelude::*;
-        let references = PROBLEMS
+        let problems = cfg.problems.work_precision();
+        let references = problems
             .par_iter()
-            .map(|(n, _)| reference(n))
+            .map(|p| reference_for(p.as_ref()))
             .collect::<Result<Vec<_>, _>>()?;
         Ok(Shared {
-            jobs: jobs(&cfg.catalog),
+            jobs: jobs(&cfg.catalog, problems.len()),
+            problems,
             references,
         })
     }
     fn keys(_cfg: &Config, s: &Shared) -> Vec<String> {
         s.jobs
             .iter()
-            .map(|(p, m)| format!("{}/{m}", PROBLEMS[*p].0))
+            .map(|(p, m)| format!("{}/{m}", s.problems[*p].name()))
             .collect()
     }
     fn run_unit(
@@ -729,17 +751,22 @@ impl Sweep for WorkPrecisionStudy {
         let r = run_one(
             &cfg.catalog,
             id,
-            *pi,
+            s.problems[*pi].as_ref(),
             &s.references[*pi],
             &Options::new(cfg.quick),
         )?;
         Ok((r, Vec::new()))
     }
-    fn finish(cfg: &Config, _s: &Shared, units: &mut [Run]) -> Result<(), StudyError> {
+    fn finish(cfg: &Config, s: &Shared, units: &mut [Run]) -> Result<(), StudyError> {
         // Serial: one solve at a time, after every parallel job is done.
         let opts = Options::new(cfg.quick);
         for r in units.iter_mut() {
-            time_run(&cfg.catalog, r, &opts)?;
+            let p = s
+                .problems
+                .iter()
+                .find(|p| p.name() == r.problem)
+                .ok_or_else(|| StudyError::Plot(format!("problem {} missing", r.problem)))?;
+            time_run(&cfg.catalog, r, p.as_ref(), &opts)?;
         }
         Ok(())
     }
@@ -765,8 +792,10 @@ impl Sweep for WorkPrecisionStudy {
 
 /// Which error a figure plots.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-enum Measure {
+pub enum Measure {
+    /// Per-component relative error at t₁ (`error_final`).
     Final,
+    /// L2 over the trajectory (`error_l2`).
     L2,
 }
 
@@ -777,7 +806,14 @@ fn measure(p: &Point, m: Measure) -> Option<f64> {
     }
 }
 
-fn figure(problem: &str, family: &str, runs: &[&Run], m: Measure, by_time: bool) -> Figure {
+/// The work-precision figure of one problem and one family, as the report
+/// draws it: error `m` against work (RHS evaluations) or, with `by_time`,
+/// against the median wall time of the points' timings, on log-log axes;
+/// fixed-step and adaptive runs in different dashes, failed points as
+/// crosses on the top edge. Public so that runs of a user's own problem
+/// ([`run_one`], [`analyze_problems`]) can be drawn the same way
+/// ([`crate::plot::save_page`] writes it).
+pub fn figure(problem: &str, family: &str, runs: &[&Run], m: Measure, by_time: bool) -> Figure {
     let x = |p: &Point| {
         if by_time {
             p.timing.map(|t| t.median.max(1e-7))
@@ -906,6 +942,12 @@ pub fn write(
         o.max_runs,
         o.timing_budget * 1e3
     );
+    let present: Vec<&str> = r.references.iter().map(|x| x.problem.as_str()).collect();
+    if let Some(note) =
+        crate::problems::user_note(&cfg.problems, &present, "the reference the table names")
+    {
+        let _ = writeln!(b, "{note}");
+    }
     let _ = writeln!(
         b,
         "| problem | t₁ | reference | cross-check | max rel. difference |\n|---|---|---|---|---|"
@@ -935,11 +977,13 @@ pub fn write(
          solutions separate at the Lyapunov rate, so its errors below that level are not \
          meaningful).\n"
     );
-    for (name, stiff) in PROBLEMS {
+    for re in &r.references {
+        let name = re.problem.as_str();
         let runs: Vec<&Run> = r.runs.iter().filter(|x| x.problem == name).collect();
         if runs.is_empty() {
             continue;
         }
+        let stiff = runs[0].stiff;
         let fams = families(&runs);
         let mut panels = Vec::new();
         let mut time_panels = Vec::new();

@@ -213,3 +213,39 @@ fn an_io_error_names_the_path_and_leaves_the_old_report() {
     assert!(staging.is_empty(), "staging directory left behind");
     let _ = std::fs::remove_dir_all(&out);
 }
+
+#[test]
+fn problems_filter_keeps_the_named_problems_and_rejects_typos() {
+    let (ok, _, err) = run(&["convergence", "--quick", "--problems", "kepler,keplr"]);
+    assert!(!ok);
+    assert!(
+        err.contains("unknown problem `keplr`") && err.contains("did you mean `kepler`"),
+        "{err}"
+    );
+    assert!(err.contains("robertson"), "valid list missing: {err}");
+    let out = temp_dir("problems");
+    let o = out.to_str().unwrap();
+    let (ok, _, err) = run(&[
+        "convergence",
+        "--quick",
+        "--methods",
+        "rk4",
+        "--problems",
+        "kepler, linear_complex",
+        "--out",
+        o,
+    ]);
+    assert!(ok, "{err}");
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("convergence.json")).unwrap())
+            .unwrap();
+    let mut p: Vec<&str> = v["runs"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|r| r["problem"].as_str().unwrap())
+        .collect();
+    p.sort_unstable();
+    assert_eq!(p, ["kepler", "linear_complex"]);
+    let _ = std::fs::remove_dir_all(&out);
+}

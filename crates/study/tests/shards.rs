@@ -111,3 +111,55 @@ fn shard_specs_parse_and_slice_deterministically() {
         assert_eq!(owners, 1);
     }
 }
+
+/// Shards of a run with a user's own problem merge (through
+/// `merge_with` and a configuration holding the problem) to the single
+/// run; the plain merge, which knows only the built-in problems, refuses
+/// them naming the problem.
+#[test]
+fn shards_with_a_user_problem_merge_with_its_configuration() {
+    let with_user = |out: PathBuf, shard: Option<Shard>| {
+        let mut cfg = config(out, shard);
+        let gauss = ode::problems::Custom::new(
+            "gauss",
+            ode::from_fn(1, |t, y: &[f64], d: &mut [f64]| d[0] = -2.0 * t * y[0]),
+            (0.0, 2.0),
+            vec![1.0],
+        )
+        .with_exact(|t, out| out[0] = (-t * t).exp());
+        cfg.problems.add(gauss).unwrap();
+        cfg.problems
+            .filter(&["gauss".to_string(), "kepler".to_string()])
+            .unwrap();
+        cfg
+    };
+    let studies = [Study::Convergence];
+    let single = temp_dir("user-single");
+    study::run(&studies, &with_user(single.clone(), None)).unwrap();
+    let dirs: Vec<PathBuf> = (1..=2)
+        .map(|k| temp_dir(&format!("user-part{k}")))
+        .collect();
+    for (k, d) in dirs.iter().enumerate() {
+        study::run(
+            &studies,
+            &with_user(d.clone(), Some(Shard { k: k + 1, n: 2 })),
+        )
+        .unwrap();
+    }
+    let err = study::merge(&dirs, temp_dir("user-plain"), false).unwrap_err();
+    assert!(err.to_string().contains("`gauss`"), "{err}");
+    let merged = temp_dir("user-merged");
+    study::merge_with(with_user(merged.clone(), None), &dirs).unwrap();
+    let (a, b) = (tree(&single), tree(&merged));
+    assert_eq!(a.len(), b.len());
+    for ((na, ca), (nb, cb)) in a.iter().zip(&b) {
+        assert_eq!(na, nb);
+        assert!(
+            ca == cb,
+            "{na} differs between the single run and the merge"
+        );
+    }
+    for d in dirs.iter().chain([&single, &merged]) {
+        let _ = std::fs::remove_dir_all(d);
+    }
+}

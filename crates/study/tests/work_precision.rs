@@ -11,13 +11,13 @@ fn trajectory_error_matches_an_independent_recomputation() {
     // time separately with the plain fixed-step driver and form the RMS of
     // the per-component relative errors by hand.
     let cat = Catalog::standard();
-    let pi = wp::PROBLEMS.iter().position(|p| p.0 == "kepler").unwrap();
     let r = wp::reference("kepler").unwrap();
+    let kepler = ode::problems::by_name("kepler").unwrap();
     let opts = wp::Options {
         work_cap: 400 * 4,
         ..wp::Options::new(true)
     };
-    let run = wp::run_one(&cat, "rk4", pi, &r, &opts).unwrap();
+    let run = wp::run_one(&cat, "rk4", kepler.as_ref(), &r, &opts).unwrap();
     let p = ode::problems::by_name("kepler").unwrap();
     let (t0, t1) = (p.t0(), p.t1());
     let last = run.points.last().unwrap();
