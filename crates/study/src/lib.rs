@@ -11,6 +11,12 @@
 //! method added to [`ode::Catalog`] appears in every study without a change
 //! here.
 //!
+//! Problems are treated the same way: the convergence and work-precision
+//! studies iterate [`Config::problems`] ([`problems::ProblemSet`]), so a
+//! user's own problem added there (e.g. an [`ode::problems::Custom`] from
+//! closures) is run by every method, with its figures and report section,
+//! beside the built-in ones.
+//!
 //! Each study is a [`sweep::Sweep`]: a list of independent units, so it runs
 //! whole, as one shard of a cluster job (`--shard K/N`, see
 //! [`sweep`]), or is merged from shards (`study merge DIR…`). Output goes
