@@ -219,3 +219,56 @@ fn a_kinematic_paddle_pushes_and_a_kick_at_a_point_spins() {
         "{l:?}"
     );
 }
+
+/// Warm starting recognises a contact in the next step whatever ids the
+/// narrow phase gives its points: while the freshly built five-cube stack
+/// settles (its first 2 s) and after, nearly every contact point (face–face
+/// clipping between the cubes, corners on the floor) starts from last
+/// step's impulses, and once settled the warm-started sweeps converge to
+/// the tolerance far below the cap. (Keyed by parry's feature ids, 6.5 %
+/// of the settling steps' points were missed, measured: 0.935 warm; by
+/// place 0.995: the clipped points of coincident faces swap ids between
+/// the two cubes' vertices.)
+#[test]
+fn stack_contacts_are_warm_started_and_converge_quickly() {
+    let mut spec = load("stack").spec;
+    spec.bodies.truncate(5);
+    let s = Scene::from_spec(spec).unwrap();
+    let mut sim = s.simulation().unwrap();
+    let cap = sim.contact_params().iterations;
+    let (mut settling, mut settling_warm) = (0, 0);
+    let (mut steps, mut converged, mut sweeps) = (0, 0, 0);
+    for k in 0..600 {
+        sim.step().unwrap();
+        let st = sim.contact_stats();
+        assert!(st.contacts >= 20, "step {k}: {} contacts", st.contacts);
+        if k == 0 {
+            continue;
+        }
+        if k < 120 {
+            settling += st.contacts;
+            settling_warm += st.warm;
+        } else {
+            steps += 1;
+            assert!(
+                st.warm >= 20,
+                "step {k}: {} of {} warm",
+                st.warm,
+                st.contacts
+            );
+            converged += usize::from(st.sweeps < cap);
+            sweeps += st.sweeps;
+        }
+    }
+    let share = settling_warm as f64 / settling as f64;
+    assert!(
+        share > 0.98,
+        "{share} of the settling contacts warm-started"
+    );
+    assert!(
+        converged as f64 >= 0.95 * steps as f64,
+        "{converged} of {steps} steps converged below the cap"
+    );
+    let mean = sweeps as f64 / steps as f64;
+    assert!(mean < 0.25 * cap as f64, "{mean} sweeps a step on average");
+}

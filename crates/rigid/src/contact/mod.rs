@@ -31,9 +31,12 @@
 //!    Catto 2005; Erleben 2007) with c_R = 0: accumulated impulses per
 //!    contact, λ_n ≥ 0 and friction λ_t in the disc of μ_s λ_n (static);
 //!    a stick impulse outside it is scaled to μ_k λ_n (kinetic, static
-//!    first as in the lecture). At most `iterations` sweeps, stopping when a
-//!    sweep changes no impulse by more than `tolerance` × the largest normal
-//!    impulse. Contacts still `sep` > 0 apart may approach at sep/Δt.
+//!    first as in the lecture). At most `iterations` sweeps, stopping when a sweep changes no impulse
+//!    by more than `tolerance` × the largest normal impulse. Contacts still
+//!    `sep` > 0 apart may approach at sep/Δt. The sweeps work on the
+//!    velocities only, with each direction's angular Jacobians r × d and
+//!    I⁻¹(r × d) computed once per step; the accumulated impulse of each
+//!    contact reaches the momenta once, at the end of the phase.
 //! 4. **Projection out of penetration** after the positions are advanced
 //!    (lecture: "adjust the position ... to move it to the surface"):
 //!    non-linear Gauss–Seidel on positions only, `position_iterations`
@@ -54,13 +57,20 @@ use crate::math::V3;
 /// Settings of the contact handling (units SI; defaults in brackets).
 ///
 /// The Gauss–Seidel sweeps are warm-started with the impulses of the same
-/// contact (same pair and features) in the previous step, the standard
+/// contact in the previous step (same pair, nearest anchor on the first
+/// body within `margin`, normal within 11°), the standard
 /// remedy for the slow convergence of projected Gauss–Seidel on stacks
 /// (Catto, "Iterative dynamics with temporal coherence", GDC 2005).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct ContactParams {
-    /// Largest number of Gauss–Seidel sweeps per step (default 100).
+    /// Largest number of Gauss–Seidel sweeps per step (default 60). The
+    /// steps that reach it are the first ~50 of a freshly stacked tower,
+    /// whose statically indeterminate face contacts (four corners a face)
+    /// converge slowly; measured on the five-cube stack over 10 s (largest
+    /// displacement 0.6 mm at 60, 0.5 mm at 100, 1.3 mm at 50), the sweeps
+    /// past 60 bought nothing the drift shows and cost a third of the
+    /// run's solver time. Later steps, warm-started, take one to a few.
     pub iterations: usize,
     /// Stop when a sweep changes no impulse by more than this fraction of the
     /// largest normal impulse (default 1e-6).
@@ -87,7 +97,7 @@ pub struct ContactParams {
 impl Default for ContactParams {
     fn default() -> Self {
         ContactParams {
-            iterations: 100,
+            iterations: 60,
             tolerance: 1e-6,
             margin: 0.01,
             slop: 1e-4,
