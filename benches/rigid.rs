@@ -19,7 +19,10 @@
 //! soft constraints, warm start), sleeping off (odelab has none, so both do
 //! the work of every step), default combine rule (average, as odelab's
 //! body–body rule). odelab runs `symplectic_splitting` with its defaults
-//! (up to 100 Gauss–Seidel sweeps, tolerance 10⁻⁶, 10 projection sweeps).
+//! (up to 60 Gauss–Seidel sweeps, stopping at tolerance 10⁻⁶, warm start,
+//! 10 projection sweeps). `tumbling_boxes` runs without its air drag on
+//! both sides (rapier has no twin of it), for the energy figure and the
+//! timings alike: both engines step the same scene.
 //!
 //! Keep runs short: `cargo bench --bench rigid -- --warm-up-time 1
 //! --measurement-time 2`.
@@ -168,10 +171,7 @@ fn stack_drifts() -> (f64, f64) {
 
 /// (max total energy / initial, kinetic energy at the end) for both.
 fn tumbling_energy() -> ((f64, f64), (f64, f64)) {
-    // The scene's air drag has no rapier twin: compare without it.
-    let mut spec = load("tumbling_boxes").spec;
-    spec.forces.drag = None;
-    let scene = Scene::from_spec(spec).unwrap();
+    let scene = tumbling_no_drag();
     let mut sim = scene.simulation().unwrap();
     let steps = (scene.spec.t_end / scene.spec.dt).round() as usize;
     let e0 = sim.invariants().total;
@@ -244,16 +244,23 @@ fn figures(_: &mut Criterion) {
     }
 }
 
-/// The timed scenes: the stack of check 5 over 10 s, `tumbling_boxes` as
-/// shipped.
+/// The timed scenes: the stack of check 5 over 10 s, `tumbling_boxes`
+/// without drag (the scene of the energy figure).
 fn run_scene(name: &str) -> Scene {
     if name == "stack" {
         let mut s = stack_only();
         s.spec.t_end = 10.0;
         s
     } else {
-        load(name)
+        tumbling_no_drag()
     }
+}
+
+/// `tumbling_boxes` without its air drag, which has no rapier twin.
+fn tumbling_no_drag() -> Scene {
+    let mut spec = load("tumbling_boxes").spec;
+    spec.forces.drag = None;
+    Scene::from_spec(spec).unwrap()
 }
 
 fn steps(scene: &Scene) -> usize {
