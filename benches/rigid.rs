@@ -19,7 +19,7 @@
 //! soft constraints, warm start), sleeping off (odelab has none, so both do
 //! the work of every step), default combine rule (average, as odelab's
 //! body–body rule). odelab runs `symplectic_splitting` with its defaults
-//! (up to 60 Gauss–Seidel sweeps, stopping at tolerance 10⁻⁶, warm start,
+//! (up to 60 Gauss–Seidel sweeps, stopping at tolerance 10⁻⁵, warm start,
 //! 10 projection sweeps). `tumbling_boxes` runs without its air drag on
 //! both sides (rapier has no twin of it), for the energy figure and the
 //! timings alike: both engines step the same scene.

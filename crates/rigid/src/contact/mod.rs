@@ -73,7 +73,10 @@ pub struct ContactParams {
     /// run's solver time. Later steps, warm-started, take one to a few.
     pub iterations: usize,
     /// Stop when a sweep changes no impulse by more than this fraction of the
-    /// largest normal impulse (default 1e-6).
+    /// largest normal impulse (default 1e-5). Measured on the five-cube
+    /// stack over 10 s: 1e-6 and 1e-5 give the same largest displacement
+    /// (0.60 mm) at 9.2 and 7.1 sweeps per step; 1e-3 lets it grow to
+    /// 8.4 mm.
     pub tolerance: f64,
     /// Contacts are kept up to this distance apart (m) (default 0.01).
     pub margin: f64,
@@ -98,7 +101,7 @@ impl Default for ContactParams {
     fn default() -> Self {
         ContactParams {
             iterations: 60,
-            tolerance: 1e-6,
+            tolerance: 1e-5,
             margin: 0.01,
             slop: 1e-4,
             projection: 0.8,
