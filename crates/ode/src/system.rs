@@ -66,16 +66,22 @@ pub trait OdeSystem {
     }
 
     /// Write `base + a·f(t, x)` into `out` and, if `dydt` is given, f(t, x)
-    /// into `dydt`: the stage update of an explicit method (forward Euler's
+    /// into `dydt`, and return `true` if every entry of `out` is finite:
+    /// the stage update of an explicit method (forward Euler's
     /// yₙ₊₁ = yₙ + Δt f(tₙ, yₙ); RK4's Yᵢ₊₁ = yₙ + Δt aᵢ₊₁,ᵢ kᵢ) in the
-    /// pass that evaluates f.
+    /// pass that evaluates f, with the finiteness check a stepper needs
+    /// (a non-finite state is an error naming t and the component) made
+    /// while the values are still in cache instead of in a pass of its own.
     ///
     /// The default calls [`rhs`](Self::rhs) and then the axpy, two passes
-    /// over memory. A system whose f is a cheap stencil over a large state
-    /// overrides it to do both in one loop, which on a memory-bound state
-    /// saves a third of the traffic of a step. An override must give the
-    /// default's bits: compute each fᵢ exactly as `rhs` does, then
-    /// `base[i] + a * fᵢ` (see `Heat1d` in [`crate::problems`]).
+    /// over memory, and tests `out` block by block in the axpy pass. A
+    /// system whose f is a cheap stencil over a large state overrides it to
+    /// do both in one loop, which on a memory-bound state saves a third of
+    /// the traffic of a step. An override must give the default's bits:
+    /// compute each fᵢ exactly as `rhs` does, then `base[i] + a * fᵢ`, and
+    /// return whether all of `out` is finite (see `Heat1d` in
+    /// [`crate::problems`]); a wrong `true` would let forward Euler return
+    /// a non-finite state as `Ok`.
     ///
     /// ```
     /// use ode::OdeSystem;
@@ -85,8 +91,10 @@ pub trait OdeSystem {
     ///     fn rhs(&self, _t: f64, y: &[f64], d: &mut [f64]) { d[0] = -y[0]; }
     /// }
     /// let (mut out, mut f) = ([0.0], [0.0]);
-    /// Decay.rhs_axpy(0.0, &[2.0], &[1.0], 0.5, &mut out, Some(&mut f));
+    /// assert!(Decay.rhs_axpy(0.0, &[2.0], &[1.0], 0.5, &mut out, Some(&mut f)));
     /// assert_eq!((out[0], f[0]), (1.0 + 0.5 * -2.0, -2.0));
+    /// // MAX + (−1)·(−MAX) overflows to ∞.
+    /// assert!(!Decay.rhs_axpy(0.0, &[f64::MAX], &[f64::MAX], -1.0, &mut out, None));
     /// ```
     #[inline]
     fn rhs_axpy(
@@ -97,19 +105,25 @@ pub trait OdeSystem {
         a: f64,
         out: &mut [f64],
         dydt: Option<&mut [f64]>,
-    ) {
+    ) -> bool {
+        use crate::explicit::kernels::update_checked;
         match dydt {
             Some(d) => {
                 self.rhs(t, x, d);
-                for ((o, b), f) in out.iter_mut().zip(base).zip(d.iter()) {
-                    *o = b + a * f;
-                }
+                let d = &*d;
+                update_checked(out, |s, blk| {
+                    for ((o, b), f) in blk.iter_mut().zip(&base[s..]).zip(&d[s..]) {
+                        *o = b + a * f;
+                    }
+                })
             }
             None => {
                 self.rhs(t, x, out);
-                for (o, b) in out.iter_mut().zip(base) {
-                    *o = b + a * *o;
-                }
+                update_checked(out, |s, blk| {
+                    for (o, b) in blk.iter_mut().zip(&base[s..]) {
+                        *o = b + a * *o;
+                    }
+                })
             }
         }
     }
@@ -148,7 +162,7 @@ impl<S: OdeSystem + ?Sized> OdeSystem for &S {
         a: f64,
         out: &mut [f64],
         dydt: Option<&mut [f64]>,
-    ) {
+    ) -> bool {
         (**self).rhs_axpy(t, x, base, a, out, dydt)
     }
 }
@@ -245,7 +259,7 @@ impl<S: OdeSystem> OdeSystem for Counted<S> {
         a: f64,
         out: &mut [f64],
         dydt: Option<&mut [f64]>,
-    ) {
+    ) -> bool {
         self.rhs.set(self.rhs.get() + 1);
         self.inner.rhs_axpy(t, x, base, a, out, dydt)
     }

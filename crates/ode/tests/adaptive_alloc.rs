@@ -82,7 +82,8 @@ fn a_plain_solve_allocates_four_times() {
             );
         }
     }
-    // Fixed steps: the two state buffers, the output and the id.
+    // Fixed steps: the two state buffers and the output's time vector (the
+    // final state is written into the spare state buffer).
     let before = allocs();
     let s = solve(
         &Ivp::new(&p, (0.0, 1.0), &y0),
@@ -94,6 +95,8 @@ fn a_plain_solve_allocates_four_times() {
     let n = allocs() - before;
     assert_eq!(s.stats.accepted, 1000);
     // ExplicitRk: stages and one stage argument; the driver: two states
-    // and the output.
-    assert_eq!(n, 6, "rk4: {n} allocations");
+    // and the output times (the final state reuses the spare state).
+    assert_eq!(n, 5, "rk4: {n} allocations");
+    assert_eq!(s.y, s.y_end);
+    assert_eq!(s.t, vec![1.0]);
 }

@@ -120,3 +120,82 @@ fn step_into_gives_the_bits_of_step() {
     rk.step_into(&sys, 0.0, 0.2, &y0, &mut out).unwrap();
     assert_eq!(y, out);
 }
+
+/// Forward Euler in place on a large state is a copy and one fused pass:
+/// the bits of the two-pass path (f, then y += Δt f) for the fused and the
+/// default hook, and a state that overflows is an error naming the time,
+/// whichever path (`step`, `step_into`) and hook ran.
+#[test]
+fn forward_euler_in_place_is_the_two_pass_step_and_reports_overflow() {
+    for n in [33, 1000] {
+        let fused = Heat1d::with_coefficient(n, 1.0);
+        let plain = TwoPass(Heat1d::with_coefficient(n, 1.0));
+        let y0 = fused.y0();
+        // The two-pass step written out: f into k, then y + Δt·k.
+        let mut want = y0.clone();
+        let mut k = vec![0.0; n];
+        for s in 0..3 {
+            fused.rhs(0.1 * s as f64, &want, &mut k);
+            for (w, ki) in want.iter_mut().zip(&k) {
+                *w += 0.1 * ki;
+            }
+        }
+        let systems: [&dyn OdeSystem; 2] = [&fused, &plain];
+        for sys in systems {
+            let mut fe = ExplicitRk::forward_euler(n);
+            let mut y = y0.clone();
+            for s in 0..3 {
+                fe.step(sys, 0.1 * s as f64, 0.1, &mut y).unwrap();
+            }
+            assert_eq!(y, want, "n = {n}");
+            // f is not stored on this path.
+            assert!(fe.stage_derivative(0).is_empty());
+            // Overflow in one component, at either end and inside.
+            for bad in [0, n / 2, n - 1] {
+                let mut y = y0.clone();
+                y[bad] = f64::MAX;
+                let e = fe.step(sys, 0.5, 100.0, &mut y).unwrap_err();
+                assert!(
+                    matches!(e, ode::OdeError::NonFinite { t, .. } if t == 100.5),
+                    "{e:?}"
+                );
+                let mut y = y0.clone();
+                y[bad] = f64::MAX;
+                let mut out = vec![0.0; n];
+                let e = fe.step_into(sys, 0.5, 100.0, &y, &mut out).unwrap_err();
+                assert!(matches!(e, ode::OdeError::NonFinite { .. }), "{e:?}");
+            }
+        }
+    }
+}
+
+/// The hook's finiteness answer is the truth about `out`, for the fused
+/// stencil and the default, with and without the derivative, at every
+/// position of a bad entry.
+#[test]
+fn rhs_axpy_reports_whether_out_is_finite() {
+    for n in [1, 2, 3, 40, 3000] {
+        let fused = Heat1d::with_coefficient(n, 1.0);
+        let plain = TwoPass(Heat1d::with_coefficient(n, 1.0));
+        let systems: [&dyn OdeSystem; 2] = [&fused, &plain];
+        let y0 = fused.y0();
+        for sys in systems {
+            for with_f in [false, true] {
+                let mut out = vec![0.0; n];
+                let mut f = vec![0.0; n];
+                let d = with_f.then_some(&mut f[..]);
+                assert!(sys.rhs_axpy(0.0, &y0, &y0, 0.1, &mut out, d));
+                for bad in [0, n / 2, n - 1] {
+                    for v in [f64::NAN, f64::INFINITY, f64::MAX] {
+                        let mut x = y0.clone();
+                        x[bad] = v;
+                        let d = with_f.then_some(&mut f[..]);
+                        let ok = sys.rhs_axpy(0.0, &x, &x, 1.0, &mut out, d);
+                        assert_eq!(ok, out.iter().all(|o| o.is_finite()), "n = {n}, {v}");
+                        assert!(!ok, "n = {n}, bad = {bad}, {v}");
+                    }
+                }
+            }
+        }
+    }
+}

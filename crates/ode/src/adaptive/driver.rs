@@ -109,7 +109,7 @@ impl<S: OdeSystem + ?Sized> OdeSystem for Guarded<'_, S> {
         a: f64,
         out: &mut [f64],
         dydt: Option<&mut [f64]>,
-    ) {
+    ) -> bool {
         self.inner.rhs_axpy(t, x, base, a, out, dydt)
     }
 }
@@ -125,8 +125,15 @@ struct Recorder<'o> {
 
 impl<'o> Recorder<'o> {
     fn new(mode: &'o Output, n: usize) -> Self {
+        Self::reserving(mode, n, 64)
+    }
+
+    /// A recorder whose [`Output::Steps`] reserves room for `steps` states
+    /// (a fixed-step solve knows its step count), so storing every step
+    /// never copies the states already stored.
+    fn reserving(mode: &'o Output, n: usize, steps: usize) -> Self {
         let cap = match mode {
-            Output::Steps => 64,
+            Output::Steps => steps,
             Output::Times(v) => v.len(),
             Output::Final => 1,
         };
@@ -135,6 +142,19 @@ impl<'o> Recorder<'o> {
             next: 0,
             t: Vec::with_capacity(cap),
             y: Vec::with_capacity(cap * n),
+        }
+    }
+
+    /// [`Recorder::finish`] for [`Output::Final`] writing the state into
+    /// `spare`, an n-sized buffer the solve no longer needs (the fixed-step
+    /// driver's other state), instead of a fresh one: at large n a fresh
+    /// block costs a page fault per 4 KiB on top of the copy.
+    fn finish_into(&mut self, t: f64, y: &[f64], mut spare: Vec<f64>) {
+        if matches!(self.mode, Output::Final) {
+            self.t.push(t);
+            spare.clear();
+            spare.extend_from_slice(y);
+            self.y = spare;
         }
     }
 
@@ -635,7 +655,31 @@ where
     let every_step = matches!(opts.output, Output::Steps);
 
     let mut stats = SolveStats::default();
-    let mut rec = Recorder::new(&opts.output, n);
+    // t0, the grid points and the output times: at most this many states.
+    let times = match &opts.output {
+        Output::Times(v) => v.len(),
+        _ => 0,
+    };
+    // Reserved up front only while that is modest (256 MiB); a larger
+    // output grows as it is stored, as an adaptive one does.
+    let grid = ((t1 - t0) / dt).ceil() + 2.0 + times as f64;
+    let states = if grid.is_finite() && grid * (n.max(1) as f64) * 8.0 <= (256u64 << 20) as f64 {
+        grid as usize
+    } else {
+        64
+    };
+    // Output::Final keeps the state in the spare buffer at the end.
+    let final_only = matches!(opts.output, Output::Final);
+    let mut rec = if final_only {
+        Recorder {
+            mode: &opts.output,
+            next: 0,
+            t: Vec::with_capacity(1),
+            y: Vec::new(),
+        }
+    } else {
+        Recorder::reserving(&opts.output, n, states)
+    };
     let mut events = Vec::new();
     let mut y = y0.to_vec();
     // The interpolation buffers exist only when something needs them: a
@@ -732,7 +776,7 @@ where
         Ok(s) => (s, None),
         Err(e) => (Status::Failed, Some(e)),
     };
-    rec.finish(t, &y);
+    rec.finish_into(t, &y, y_new);
     let sol = Solution {
         method,
         n,

@@ -220,6 +220,27 @@ pub(crate) fn accumulate_checked(y: &mut [f64], terms: &[(usize, f64)], k: &[f64
     update_checked(y, |start, blk| combine_at(blk, None, terms, k, n, start, h))
 }
 
+/// `out = base + Σⱼ (h·wⱼ) kⱼ`, then the finiteness check of the result,
+/// in one pass: the out-of-place [`accumulate_checked`], bitwise
+/// [`combine`].
+pub(crate) fn combine_checked(
+    out: &mut [f64],
+    base: &[f64],
+    terms: &[(usize, f64)],
+    k: &[f64],
+    h: f64,
+) -> bool {
+    let n = out.len();
+    if n <= SMALL {
+        combine_at(out, Some(base), terms, k, n, 0, h);
+        return out.iter().all(|v| v.is_finite());
+    }
+    update_checked(out, |start, blk| {
+        let b = &base[start..start + blk.len()];
+        combine_at(blk, Some(b), terms, k, n, start, h)
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -251,6 +272,9 @@ mod tests {
             combine(&mut acc, None, terms, &k, 0.1);
             let mut acc2 = base.clone();
             assert!(accumulate_checked(&mut acc2, terms, &k, 0.1));
+            let mut out2 = vec![f64::NAN; n];
+            assert!(combine_checked(&mut out2, &base, terms, &k, 0.1));
+            assert_eq!(out2, out);
             for i in 0..n {
                 let mut want = base[i];
                 for &(j, w) in terms {
@@ -262,6 +286,10 @@ mod tests {
             }
             acc2[n - 1] = f64::INFINITY;
             assert!(!accumulate_checked(&mut acc2, terms, &k, 0.1));
+            // A non-finite base entry in the last block shows in the result.
+            let mut bad = base.clone();
+            bad[n - 1] = f64::NAN;
+            assert!(!combine_checked(&mut out2, &bad, terms, &k, 0.1));
         }
     }
 

@@ -1,6 +1,6 @@
 use std::sync::{Arc, OnceLock};
 
-use super::kernels::{SMALL, accumulate_checked, all_finite, combine, dt_ok, zeroed};
+use super::kernels::{SMALL, accumulate_checked, combine, combine_checked, dt_ok, zeroed};
 use crate::error::{check_dim, check_dt, check_finite};
 use crate::stepper::{StepStats, Stepper};
 use crate::tableau::{Tableau, known};
@@ -115,9 +115,11 @@ impl ExplicitRk {
         } else {
             0
         };
+        // Forward Euler on a large state never stores f (one fused pass).
+        let euler = coef.chain && s == 1 && n > SMALL;
         ExplicitRk {
             n,
-            k: zeroed(s * n),
+            k: zeroed(if euler { 0 } else { s * n }),
             stage: zeroed(n),
             stage2: zeroed(m2),
             coef,
@@ -156,9 +158,11 @@ impl ExplicitRk {
     }
 
     /// Stage derivative kᵢ from the last step (used by dense output and
-    /// embedded error estimates).
+    /// embedded error estimates). Empty for a one-stage chain tableau
+    /// (forward Euler) on a state longer than 32, whose step is one fused
+    /// pass that never stores f, and for i ≥ the stage count.
     pub fn stage_derivative(&self, i: usize) -> &[f64] {
-        &self.k[i * self.n..(i + 1) * self.n]
+        self.k.get(i * self.n..(i + 1) * self.n).unwrap_or(&[])
     }
 }
 
@@ -332,6 +336,15 @@ impl<S: OdeSystem + ?Sized> Stepper<S> for ExplicitRk {
         self.check(sys, dt, y.len())?;
         let finite = match self.fixed_step(sys, t, dt, y) {
             Some(finite) => finite,
+            None if self.euler_chain() => {
+                // Forward Euler in place: the fused pass cannot read y
+                // while writing it (a stencil reads neighbours), so it
+                // reads a copy: a memcpy and one fused pass instead of
+                // the f pass and the update pass.
+                self.stage.copy_from_slice(y);
+                let b = self.coef.weights.first().map_or(0.0, |w| w.1);
+                sys.rhs_axpy(t, &self.stage, &self.stage, dt * b, y, None)
+            }
             None => self.generic_step(sys, t, dt, y),
         };
         if !finite {
@@ -362,15 +375,14 @@ impl<S: OdeSystem + ?Sized> Stepper<S> for ExplicitRk {
                 Some(finite) => finite,
                 None => self.generic_step(sys, t, dt, y_new),
             }
-        } else if coef.chain && coef.tableau.stages() == 1 && self.n > SMALL {
-            // Forward Euler: y_new = y + Δt b₁ f(t, y), f never stored.
+        } else if self.euler_chain() {
+            // Forward Euler: y_new = y + Δt b₁ f(t, y) and its finiteness
+            // in one pass, f never stored.
             let b = coef.weights.first().map_or(0.0, |w| w.1);
-            sys.rhs_axpy(t, y, y, dt * b, y_new, None);
-            all_finite(y_new)
+            sys.rhs_axpy(t, y, y, dt * b, y_new, None)
         } else {
             self.stages(sys, t, dt, y);
-            combine(y_new, Some(y), &self.coef.weights, &self.k, dt);
-            all_finite(y_new)
+            combine_checked(y_new, y, &self.coef.weights, &self.k, dt)
         };
         if !finite {
             check_finite(t + dt, y_new)?;
@@ -387,6 +399,14 @@ impl ExplicitRk {
         }
         check_dim("y", self.n, len)?;
         check_dim("system", self.n, sys.dim())
+    }
+
+    /// A one-stage chain tableau (forward Euler) on a large state: the
+    /// whole step is one [`OdeSystem::rhs_axpy`], and f is not stored
+    /// ([`ExplicitRk::stage_derivative`] is not kept).
+    #[inline(always)]
+    fn euler_chain(&self) -> bool {
+        self.coef.chain && self.coef.tableau.stages() == 1 && self.n > SMALL
     }
 
     #[inline(always)]
@@ -424,6 +444,8 @@ impl ExplicitRk {
             for (i, &ci) in c.iter().enumerate().take(s - 1) {
                 let a = dt * coef.rows[i + 1][0].1;
                 let ki = &mut self.k[i * n..(i + 1) * n];
+                // A stage argument's finiteness is not needed: the final
+                // update's check sees any non-finite stage.
                 if i == 0 {
                     sys.rhs_axpy(t, y, y, a, cur, Some(ki));
                 } else {

@@ -8,6 +8,7 @@ use crate::{OdeError, OdeSystem};
 /// evaluates f (the system's [`OdeSystem::rhs_axpy`]).
 #[inline(always)]
 fn euler<S: OdeSystem + ?Sized>(sys: &S, t: f64, dt: f64, y: &[f64], out: &mut [f64]) {
+    // The stage's finiteness is not needed: the average's check sees it.
     sys.rhs_axpy(t, y, y, dt, out, None);
 }
 

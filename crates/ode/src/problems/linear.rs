@@ -364,6 +364,8 @@ impl OdeSystem for Heat1d {
     }
     /// The stencil and the stage update in one loop: fᵢ is computed with
     /// the expression of `rhs`, so the result is bitwise the default's.
+    /// Finiteness is tested on each value as it is written (|v| ≤ MAX is
+    /// false for ±∞ and NaN), an OR per element instead of a pass.
     fn rhs_axpy(
         &self,
         _t: f64,
@@ -371,49 +373,44 @@ impl OdeSystem for Heat1d {
         base: &[f64],
         a: f64,
         out: &mut [f64],
-        dydt: Option<&mut [f64]>,
-    ) {
+        mut dydt: Option<&mut [f64]>,
+    ) -> bool {
         let n = self.n;
         let c = self.coef;
-        let f_at = |i: usize| match (i, n) {
-            (_, 1) => -2.0 * c * x[0],
-            (0, _) => c * (x[1] - 2.0 * x[0]),
-            _ => c * (x[n - 2] - 2.0 * x[n - 1]),
+        let bad = |v: f64| !(v.abs() <= f64::MAX);
+        let mut end = |i: usize, f: f64| {
+            if let Some(d) = dydt.as_deref_mut() {
+                d[i] = f;
+            }
+            out[i] = base[i] + a * f;
+            bad(out[i])
         };
-        if n == 0 {
-            return;
-        }
-        let ends: &[usize] = if n == 1 { &[0] } else { &[0, n - 1] };
+        let mut any_bad = match n {
+            0 => return true,
+            1 => return !end(0, -2.0 * c * x[0]),
+            _ => end(0, c * (x[1] - 2.0 * x[0])) | end(n - 1, c * (x[n - 2] - 2.0 * x[n - 1])),
+        };
+        let stencil = x.windows(3).zip(&base[1..n - 1]);
+        let inner = &mut out[1..n - 1];
         match dydt {
             Some(d) => {
-                for &i in ends {
-                    let f = f_at(i);
-                    d[i] = f;
-                    out[i] = base[i] + a * f;
-                }
-                if n > 2 {
-                    let stencil = x.windows(3).zip(&base[1..n - 1]);
-                    for ((w, b), (o, di)) in
-                        stencil.zip(out[1..n - 1].iter_mut().zip(&mut d[1..n - 1]))
-                    {
-                        let f = c * (w[0] - 2.0 * w[1] + w[2]);
-                        *di = f;
-                        *o = b + a * f;
-                    }
+                for ((w, b), (o, di)) in stencil.zip(inner.iter_mut().zip(&mut d[1..n - 1])) {
+                    let f = c * (w[0] - 2.0 * w[1] + w[2]);
+                    *di = f;
+                    let v = b + a * f;
+                    *o = v;
+                    any_bad |= bad(v);
                 }
             }
             None => {
-                for &i in ends {
-                    out[i] = base[i] + a * f_at(i);
-                }
-                if n > 2 {
-                    let stencil = x.windows(3).zip(&base[1..n - 1]);
-                    for ((w, b), o) in stencil.zip(&mut out[1..n - 1]) {
-                        *o = b + a * (c * (w[0] - 2.0 * w[1] + w[2]));
-                    }
+                for ((w, b), o) in stencil.zip(inner.iter_mut()) {
+                    let v = b + a * (c * (w[0] - 2.0 * w[1] + w[2]));
+                    *o = v;
+                    any_bad |= bad(v);
                 }
             }
         }
+        !any_bad
     }
     fn jacobian(&self, _t: f64, _y: &[f64], j: &mut [f64]) -> bool {
         let n = self.n;
