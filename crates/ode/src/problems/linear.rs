@@ -377,6 +377,8 @@ impl OdeSystem for Heat1d {
     ) -> bool {
         let n = self.n;
         let c = self.coef;
+        // NaN compares false, so the negation is the test, not a slip.
+        #[allow(clippy::neg_cmp_op_on_partial_ord)]
         let bad = |v: f64| !(v.abs() <= f64::MAX);
         let mut end = |i: usize, f: f64| {
             if let Some(d) = dydt.as_deref_mut() {
