@@ -95,7 +95,7 @@ impl<S: OdeSystem> OdeSystem for Custom<S> {
         a: f64,
         out: &mut [f64],
         dydt: Option<&mut [f64]>,
-    ) {
+    ) -> bool {
         self.system.rhs_axpy(t, x, base, a, out, dydt)
     }
 }
