@@ -259,13 +259,25 @@ fn section(r: &RigidBodyReport) -> Section {
         "impacts: largest kinetic-energy gain (relative)",
         &r.energy_gain_max,
     );
-    let failed: Vec<String> = r
-        .flip_period
-        .iter()
-        .chain(&r.energy_drift)
-        .filter(|(_, c)| !c.pass)
-        .map(|(id, _)| format!("`{id}`"))
-        .collect();
+    // One entry per integrator that fails anything, naming what and by how much.
+    let mut failed: Vec<String> = Vec::new();
+    for (id, c) in &r.flip_period {
+        let mut what = Vec::new();
+        if !c.pass {
+            what.push(format!(
+                "the flip period ({:.2} s against {:.2} s)",
+                c.value, c.theory
+            ));
+        }
+        if let Some(e) = r.energy_drift.get(id)
+            && !e.pass
+        {
+            what.push(format!("the energy drift ({:.1e} over 1000 s)", e.value));
+        }
+        if !what.is_empty() {
+            failed.push(format!("`{id}` fails {}", what.join(" and ")));
+        }
+    }
     let _ = writeln!(
         b,
         "\nThe theory values: the flip period is the elliptic-function period of the free \
@@ -279,11 +291,7 @@ fn section(r: &RigidBodyReport) -> Section {
         if failed.is_empty() {
             "every integrator passes".to_string()
         } else {
-            format!(
-                "{} fail the energy or period check at the study's Δt (first order, the \
-                 energy drifts secularly)",
-                failed.join(", ")
-            )
+            format!("at the study's Δt {}", failed.join("; "))
         }
     );
     let _ = writeln!(
