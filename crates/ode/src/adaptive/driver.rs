@@ -668,18 +668,14 @@ where
     } else {
         64
     };
-    // Output::Final keeps the state in the spare buffer at the end.
-    let final_only = matches!(opts.output, Output::Final);
-    let mut rec = if final_only {
-        Recorder {
-            mode: &opts.output,
-            next: 0,
-            t: Vec::with_capacity(1),
-            y: Vec::new(),
-        }
+    // Output::Final keeps the state in the spare buffer at the end
+    // (`finish_into`), so it reserves no state of its own.
+    let width = if matches!(opts.output, Output::Final) {
+        0
     } else {
-        Recorder::reserving(&opts.output, n, states)
+        n
     };
+    let mut rec = Recorder::reserving(&opts.output, width, states);
     let mut events = Vec::new();
     let mut y = y0.to_vec();
     // The interpolation buffers exist only when something needs them: a

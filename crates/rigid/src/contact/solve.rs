@@ -213,17 +213,6 @@ impl Solver {
         fixed.w = [0.0; 3];
     }
 
-    /// Effective inverse mass along unit d and d′ (bilinear form of K).
-    fn k(&self, a: usize, b: Other, ra: V3, rb: V3, d: V3, e: V3) -> f64 {
-        let ka = &self.kin[a];
-        let mut s = ka.inv_m * dot(d, e) + dot(cross(ra, d), mv(&ka.inv_i, cross(ra, e)));
-        if let Other::Body(j) = b {
-            let kb = &self.kin[j];
-            s += kb.inv_m * dot(d, e) + dot(cross(rb, d), mv(&kb.inv_i, cross(rb, e)));
-        }
-        s
-    }
-
     #[inline]
     fn rel_velocity(&self, r: &Row) -> V3 {
         let ka = &self.kin[r.c.a];
@@ -409,7 +398,9 @@ impl Solver {
                 let speed = norm(ut);
                 if speed > 0.0 {
                     let th = scale(1.0 / speed, ut);
-                    let kt = self.k(r.c.a, r.c.b, r.ra, r.rb, th, th);
+                    let (ka, kb) = (&self.kin[r.c.a], &self.kin[r.kb]);
+                    let dir = Dir::new(th, r.ra, r.rb, ka, kb, [0.0; 3]);
+                    let kt = dir.k(&dir, ka.inv_m + kb.inv_m);
                     let stick = speed / kt;
                     let jt = if stick <= r.c.static_friction * jn {
                         stick
