@@ -40,7 +40,7 @@ pub const SPLITTING: &str = "symplectic_splitting";
 /// Every integrator id a rigid scene may name: the first-order catalog's
 /// and [`SPLITTING`].
 pub fn integrator_ids() -> Vec<String> {
-    let mut ids: Vec<String> = Catalog::standard().ids().map(str::to_string).collect();
+    let mut ids: Vec<String> = Catalog::global().ids().map(str::to_string).collect();
     ids.push(SPLITTING.to_string());
     ids
 }
@@ -48,7 +48,7 @@ pub fn integrator_ids() -> Vec<String> {
 /// The ids the rigid-body study compares: the explicit family of the
 /// catalog, then the splitting.
 pub fn study_ids() -> Vec<String> {
-    let cat = Catalog::standard();
+    let cat = Catalog::global();
     let mut ids: Vec<String> = cat
         .entries()
         .iter()
@@ -129,7 +129,7 @@ impl<F: BodyForce + 'static> Simulation<F> {
         let driver = if id == SPLITTING {
             Driver::Splitting
         } else {
-            match Catalog::standard().build(id, n.max(1)) {
+            match Catalog::global().build(id, n.max(1)) {
                 Ok(s) => Driver::Explicit(s),
                 Err(OdeError::UnknownMethod { .. }) => {
                     return Err(RigidError::UnknownIntegrator {

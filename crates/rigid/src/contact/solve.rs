@@ -77,6 +77,15 @@ fn push2(kin: &mut [Kin], a: usize, b: usize, d1: &Dir, l1: f64, d2: &Dir, l2: f
     kb.w = axpy(axpy(kb.w, -l1, d1.ib), -l2, d2.ib);
 }
 
+/// m ← max(m, x) by one compare: `f64::max`'s NaN rule costs instructions
+/// in the innermost loop, and a NaN here is left out either way.
+#[inline]
+fn raise(m: &mut f64, x: f64) {
+    if x > *m {
+        *m = x;
+    }
+}
+
 /// A contact prepared for the solver: arms, directions, effective masses
 /// and accumulated impulses.
 #[derive(Debug, Clone, Copy)]
@@ -96,7 +105,9 @@ struct Row {
     round_b: f64,
     /// Normal, first and second tangent.
     dirs: [Dir; 3],
-    kn: f64,
+    /// 1/K_nn, the normal's effective mass: a multiply instead of a divide
+    /// on the Gauss–Seidel chain, where each update waits for the last.
+    inv_kn: f64,
     /// Inverse of the tangential 2×2 block (K₁₁, K₁₂, K₂₂), as
     /// (K₂₂, −K₁₂, K₁₁)/det; zero if the block is singular (no friction).
     kt_inv: [f64; 3],
@@ -364,7 +375,7 @@ impl Solver {
                 round_a,
                 round_b,
                 dirs,
-                kn,
+                inv_kn: 1.0 / kn,
                 kt_inv,
                 lam_n: 0.0,
                 lam_t: [0.0; 2],
@@ -391,7 +402,7 @@ impl Solver {
                 }
                 any = true;
                 stats.impacts += 1;
-                let jn = -(1.0 + r.c.restitution) * un / r.kn;
+                let jn = -(1.0 + r.c.restitution) * un * r.inv_kn;
                 Self::apply(&mut self.kin, y, r, scale(jn, r.c.n));
                 let u = self.rel_velocity(r);
                 let ut = axpy(u, -dot(u, r.c.n), r.c.n);
@@ -475,24 +486,27 @@ impl Solver {
                     let d2 = -(r.kt_inv[1] * u1 + r.kt_inv[2] * u2);
                     let mut l1 = r.lam_t[0] + d1;
                     let mut l2 = r.lam_t[1] + d2;
-                    let len = (l1 * l1 + l2 * l2).sqrt();
-                    if len > r.c.static_friction * r.lam_n {
-                        let s = r.c.kinetic_friction * r.lam_n / len;
+                    // The square root only for a contact that slips.
+                    let len2 = l1 * l1 + l2 * l2;
+                    let cone = r.c.static_friction * r.lam_n;
+                    if len2 > cone * cone {
+                        let s = r.c.kinetic_friction * r.lam_n / len2.sqrt();
                         l1 *= s;
                         l2 *= s;
                     }
                     let (e1, e2) = (l1 - r.lam_t[0], l2 - r.lam_t[1]);
                     push2(kin, a, b, &r.dirs[1], e1, &r.dirs[2], e2);
                     r.lam_t = [l1, l2];
-                    change = change.max(e1.abs()).max(e2.abs());
+                    raise(&mut change, e1.abs());
+                    raise(&mut change, e2.abs());
                 }
                 let un = r.dirs[0].velocity(&kin[a], &kin[b]);
-                let ln = (r.lam_n - (un - r.target) / r.kn).max(0.0);
+                let ln = (r.lam_n - (un - r.target) * r.inv_kn).max(0.0);
                 let dn = ln - r.lam_n;
                 push(kin, a, b, &r.dirs[0], dn);
                 r.lam_n = ln;
-                change = change.max(dn.abs());
-                biggest = biggest.max(ln);
+                raise(&mut change, dn.abs());
+                raise(&mut biggest, ln);
             }
             stats.sweeps = sweep + 1;
             stats.residual = if biggest > 0.0 { change / biggest } else { 0.0 };
@@ -573,7 +587,7 @@ impl Solver {
                     continue;
                 }
                 worst = worst.max(depth);
-                let mag = p.projection * depth / r.kn;
+                let mag = p.projection * depth * r.inv_kn;
                 let j = scale(mag, r.c.n);
                 self.nudge(bodies, y, a, ra, j);
                 if let Other::Body(b) = r.c.b {
