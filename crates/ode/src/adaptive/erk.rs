@@ -7,6 +7,7 @@ use super::tableaus::{
     self, BS3_A, BS3_C, BS3_DENSE, BS3_E, DOP853_A, DOP853_A13, DOP853_BHAT3, DOP853_C, DOP853_D,
     DOP853_E3_FULL, DOP853_E5, DOP853_E5_FULL, DOPRI5_A, DOPRI5_C, DOPRI5_E,
 };
+use super::tolerance::{LANES, lane_sum};
 use super::{AdaptiveStepper, Attempt, ControllerConfig, Tolerances};
 use crate::error::{check_dim, check_dt, check_finite};
 use crate::explicit::kernels::{all_finite, combine, zeroed};
@@ -636,19 +637,18 @@ impl EmbeddedRk {
             return 0.0;
         }
         let k = &self.buf[..ST * n];
-        let ks: [&[f64]; ST] = std::array::from_fn(|j| &k[j * n..(j + 1) * n]);
         let (y0, y1) = (&self.y0()[..n], &self.y1()[..n]);
         let h = self.h;
         // The scale as one closure, so scalar tolerances are constants of
         // the loop (which then vectorises) and per-component ones a load.
-        let sums = match tol.as_scalar() {
+        let (s5, s3) = match tol.as_scalar() {
             Some((rt, at)) => {
-                Self::norm_sums::<P, ST>(&ks, y0, y1, h, |_, a, b| at + rt * a.abs().max(b.abs()))
+                Self::norm_sums::<P, ST>(k, y0, y1, h, |_, a, b| at + rt * a.abs().max(b.abs()))
             }
-            None => Self::norm_sums::<P, ST>(&ks, y0, y1, h, |m, a, b| tol.scale(m, a, b)),
+            None => Self::norm_sums::<P, ST>(k, y0, y1, h, |m, a, b| tol.scale(m, a, b)),
         };
-        let (s5, s3, probe) = sums;
-        if probe != 0.0 {
+        // S₅ carries Σ y₁·0: not finite iff y₁ or an error term is not.
+        if !s5.is_finite() {
             return f64::INFINITY;
         }
         if P::DOP853 {
@@ -658,48 +658,55 @@ impl EmbeddedRk {
         }
     }
 
-    /// (S₅, S₃, Σ y₁·0) of [`Self::wide_norm_of`].
+    /// (S₅ + Σ y₁·0, S₃) of [`Self::wide_norm_of`], from the stage
+    /// derivatives `k` (stage j at j·n).
+    ///
+    /// In blocks of `BLOCK` components: first each component's squared
+    /// weighted errors into a stack buffer (a loop without a running sum,
+    /// so it vectorises), then the buffer summed in `LANES` lanes.
     #[inline(always)]
     fn norm_sums<P: PairConsts<ST>, const ST: usize>(
-        ks: &[&[f64]; ST],
+        k: &[f64],
         y0: &[f64],
         y1: &[f64],
         h: f64,
         scale: impl Fn(usize, f64, f64) -> f64,
-    ) -> (f64, f64, f64) {
+    ) -> (f64, f64) {
         let n = y0.len();
-        let ks: [&[f64]; ST] = ks.map(|k| &k[..n]);
-        let y1 = &y1[..n];
-        let (mut s5, mut s3, mut probe) = (0.0, 0.0, 0.0);
-        for m in 0..n {
-            let sc = scale(m, y0[m], y1[m]);
-            if P::DOP853 {
+        let mut s5 = [0.0; LANES];
+        let mut s3 = [0.0; LANES];
+        let (mut t5, mut t3) = ([0.0; BLOCK], [0.0; BLOCK]);
+        let mut start = 0;
+        while start < n {
+            let len = BLOCK.min(n - start);
+            let k: [&[f64]; ST] = std::array::from_fn(|j| &k[j * n + start..j * n + start + len]);
+            let (y0b, y1b) = (&y0[start..start + len], &y1[start..start + len]);
+            let (t5b, t3b) = (&mut t5[..len], &mut t3[..len]);
+            for i in 0..len {
+                let sc = scale(start + i, y0b[i], y1b[i]);
                 let (mut a, mut b) = (0.0, 0.0);
                 for j in 0..ST {
                     if P::E[j] != 0.0 {
-                        a += P::E[j] * ks[j][m];
+                        a += if P::DOP853 { P::E[j] } else { h * P::E[j] } * k[j][i];
+                    }
+                    if P::DOP853 && P::E3[j] != 0.0 {
+                        b += P::E3[j] * k[j][i];
                     }
                 }
-                for j in 0..ST {
-                    if P::E3[j] != 0.0 {
-                        b += P::E3[j] * ks[j][m];
-                    }
+                // y₁·0 is +0 for a finite y₁ (the square is ≥ 0, so it is
+                // unchanged) and NaN else.
+                t5b[i] = (a / sc) * (a / sc) + y1b[i] * 0.0;
+                if P::DOP853 {
+                    t3b[i] = (b / sc) * (b / sc);
                 }
-                s5 += (a / sc) * (a / sc);
-                s3 += (b / sc) * (b / sc);
-            } else {
-                let mut e = 0.0;
-                for j in 0..ST {
-                    if P::E[j] != 0.0 {
-                        e += (h * P::E[j]) * ks[j][m];
-                    }
-                }
-                let r = e / sc;
-                s5 += r * r;
             }
-            probe += y1[m] * 0.0;
+            add_lanes(&mut s5, t5b);
+            if P::DOP853 {
+                add_lanes(&mut s3, t3b);
+            }
+            start += len;
         }
-        (s5, s3, probe)
+        (lane_sum(s5), lane_sum(s3))
     }
 
     /// Stages 2…s of a built-in pair with the stage count ST and dimension
@@ -843,7 +850,7 @@ impl EmbeddedRk {
                 if !all_finite(y1) {
                     return f64::INFINITY;
                 }
-                let (mut s5, mut s3) = (0.0, 0.0);
+                let (mut s5, mut s3) = ([0.0; LANES], [0.0; LANES]);
                 for i in 0..n {
                     let sc = tol.scale(i, y0[i], y1[i]);
                     let (mut a, mut b) = (0.0, 0.0);
@@ -853,10 +860,10 @@ impl EmbeddedRk {
                     for &(j, dj) in e3 {
                         b += dj * k[j * n + i];
                     }
-                    s5 += (a / sc) * (a / sc);
-                    s3 += (b / sc) * (b / sc);
+                    s5[i % LANES] += (a / sc) * (a / sc);
+                    s3[i % LANES] += (b / sc) * (b / sc);
                 }
-                dop853_combine(h, n, s5, s3)
+                dop853_combine(h, n, lane_sum(s5), lane_sum(s3))
             }
         }
     }
@@ -945,6 +952,27 @@ fn wide_stage<S: OdeSystem + ?Sized, P: PairConsts<ST>, const ST: usize, const I
     sys.rhs(t + P::C[I] * dt, target, &mut rest[..n]);
 }
 
+/// Components per block of the wide error norm's first pass (two 256-byte
+/// stack buffers).
+const BLOCK: usize = 32;
+
+/// s[l] += Σ t[i] over i ≡ l (mod LANES), in increasing i: the lane order
+/// of [`Tolerances::weighted_sum_sq`] for a block starting at a multiple
+/// of `LANES`.
+#[inline(always)]
+fn add_lanes(s: &mut [f64; LANES], t: &[f64]) {
+    let chunks = t.chunks_exact(LANES);
+    let rest = chunks.remainder();
+    for c in chunks {
+        for l in 0..LANES {
+            s[l] += c[l];
+        }
+    }
+    for (l, v) in rest.iter().enumerate() {
+        s[l] += v;
+    }
+}
+
 /// err = |Δt| S₅ / sqrt(n (S₅ + 0.01 S₃)), 0 when both sums vanish.
 #[inline(always)]
 fn dop853_combine(h: f64, n: usize, s5: f64, s3: f64) -> f64 {
@@ -980,13 +1008,13 @@ fn dop853_norm<P: PairConsts<ST>, const ST: usize, const N: usize>(
             }
         }
     }
-    let (mut s5, mut s3) = (0.0, 0.0);
+    let (mut s5, mut s3) = ([0.0; LANES], [0.0; LANES]);
     for m in 0..N {
         let sc = tol.scale(m, y0[m], y1[m]);
-        s5 += (e5[m] / sc) * (e5[m] / sc);
-        s3 += (e3[m] / sc) * (e3[m] / sc);
+        s5[m % LANES] += (e5[m] / sc) * (e5[m] / sc);
+        s3[m % LANES] += (e3[m] / sc) * (e3[m] / sc);
     }
-    dop853_combine(dt, N, s5, s3)
+    dop853_combine(dt, N, lane_sum(s5), lane_sum(s3))
 }
 
 /// Stages 2…ST of a built-in pair with ST, N and the coefficients known at

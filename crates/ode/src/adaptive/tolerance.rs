@@ -162,25 +162,15 @@ impl Tolerances {
 
     /// Σᵢ (eᵢ/scᵢ)² with scales from `y0` and `y1`, and Σᵢ y1ᵢ·0, which is
     /// 0 iff every y1ᵢ is finite (so callers check the candidate state in the
-    /// same pass).
+    /// same pass). Summed in four lanes (component i in lane i mod 4), the order
+    /// every error norm of the crate uses, so a built-in pair's kernels and
+    /// the tableau path give the same bits.
     #[inline(always)]
     pub fn weighted_sum_sq(&self, e: &[f64], y0: &[f64], y1: &[f64]) -> (f64, f64) {
-        let mut acc = 0.0;
-        let mut probe = 0.0;
-        if let Some((rt, at)) = self.scalar {
-            for ((ei, a), b) in e.iter().zip(y0).zip(y1) {
-                let r = ei / (at + rt * a.abs().max(b.abs()));
-                acc += r * r;
-                probe += b * 0.0;
-            }
-            return (acc, probe);
+        match self.scalar {
+            Some((rt, at)) => sum_sq_lanes(e, y0, y1, |_, a, b| at + rt * a.abs().max(b.abs())),
+            None => sum_sq_lanes(e, y0, y1, |i, a, b| self.scale(i, a, b)),
         }
-        for ((((ei, a), b), at), rt) in e.iter().zip(y0).zip(y1).zip(&self.atol).zip(&self.rtol) {
-            let r = ei / (at + rt * a.abs().max(b.abs()));
-            acc += r * r;
-            probe += b * 0.0;
-        }
-        (acc, probe)
     }
 
     /// Weighted RMS norm of `e` with scales from `y0` and `y1` (see the
@@ -220,6 +210,38 @@ impl Tolerances {
             1.0
         }
     }
+}
+
+/// Lanes of the error norms' partial sums: component i is added to lane
+/// i mod 4, in increasing i. Independent lanes let a norm loop vectorise,
+/// where one running sum is a chain of dependent adds.
+pub(crate) const LANES: usize = 4;
+
+/// The lanes of an error-norm sum combined in the one fixed order
+/// (s₀ + s₁) + (s₂ + s₃).
+#[inline(always)]
+pub(crate) fn lane_sum(s: [f64; LANES]) -> f64 {
+    (s[0] + s[1]) + (s[2] + s[3])
+}
+
+/// (Σᵢ (eᵢ/scᵢ)², Σᵢ y1ᵢ·0) in lanes, scᵢ = `scale(i, y0ᵢ, y1ᵢ)`.
+#[inline(always)]
+fn sum_sq_lanes(
+    e: &[f64],
+    y0: &[f64],
+    y1: &[f64],
+    scale: impl Fn(usize, f64, f64) -> f64,
+) -> (f64, f64) {
+    let n = e.len();
+    let (y0, y1) = (&y0[..n], &y1[..n]);
+    let mut acc = [0.0; LANES];
+    let mut probe = 0.0;
+    for i in 0..n {
+        let r = e[i] / scale(i, y0[i], y1[i]);
+        acc[i % LANES] += r * r;
+        probe += y1[i] * 0.0;
+    }
+    (lane_sum(acc), probe)
 }
 
 #[cfg(test)]
