@@ -364,8 +364,11 @@ impl OdeSystem for Heat1d {
     }
     /// The stencil and the stage update in one loop: fᵢ is computed with
     /// the expression of `rhs`, so the result is bitwise the default's.
-    /// Finiteness is tested on each value as it is written (|v| ≤ MAX is
-    /// false for ±∞ and NaN), an OR per element instead of a pass.
+    /// Finiteness is tested on each value as it is written: v − v is +0
+    /// (no bit set) for a finite v and NaN otherwise, so the OR of those
+    /// bits over the pass is zero iff every value is finite. A subtract
+    /// and an OR per element, where |v| ≤ MAX costs a mask, a compare and
+    /// an OR (measured 12.2 → 11.4 ms for 20 steps at n = 10⁶).
     fn rhs_axpy(
         &self,
         _t: f64,
@@ -377,19 +380,19 @@ impl OdeSystem for Heat1d {
     ) -> bool {
         let n = self.n;
         let c = self.coef;
-        // NaN compares false, so the negation is the test, not a slip.
-        #[allow(clippy::neg_cmp_op_on_partial_ord)]
-        let bad = |v: f64| !(v.abs() <= f64::MAX);
+        // v − v is the test itself (0 or NaN), not a slip.
+        #[allow(clippy::eq_op)]
+        let bits = |v: f64| (v - v).to_bits();
         let mut end = |i: usize, f: f64| {
             if let Some(d) = dydt.as_deref_mut() {
                 d[i] = f;
             }
             out[i] = base[i] + a * f;
-            bad(out[i])
+            bits(out[i])
         };
-        let mut any_bad = match n {
+        let mut nonfinite = match n {
             0 => return true,
-            1 => return !end(0, -2.0 * c * x[0]),
+            1 => return end(0, -2.0 * c * x[0]) == 0,
             _ => end(0, c * (x[1] - 2.0 * x[0])) | end(n - 1, c * (x[n - 2] - 2.0 * x[n - 1])),
         };
         let stencil = x.windows(3).zip(&base[1..n - 1]);
@@ -401,18 +404,18 @@ impl OdeSystem for Heat1d {
                     *di = f;
                     let v = b + a * f;
                     *o = v;
-                    any_bad |= bad(v);
+                    nonfinite |= bits(v);
                 }
             }
             None => {
                 for ((w, b), o) in stencil.zip(inner.iter_mut()) {
                     let v = b + a * (c * (w[0] - 2.0 * w[1] + w[2]));
                     *o = v;
-                    any_bad |= bad(v);
+                    nonfinite |= bits(v);
                 }
             }
         }
-        !any_bad
+        nonfinite == 0
     }
     fn jacobian(&self, _t: f64, _y: &[f64], j: &mut [f64]) -> bool {
         let n = self.n;
