@@ -106,25 +106,42 @@ pub trait OdeSystem {
         out: &mut [f64],
         dydt: Option<&mut [f64]>,
     ) -> bool {
-        use crate::explicit::kernels::update_checked;
-        match dydt {
-            Some(d) => {
-                self.rhs(t, x, d);
-                let d = &*d;
-                update_checked(out, |s, blk| {
-                    for ((o, b), f) in blk.iter_mut().zip(&base[s..]).zip(&d[s..]) {
-                        *o = b + a * f;
-                    }
-                })
-            }
-            None => {
-                self.rhs(t, x, out);
-                update_checked(out, |s, blk| {
-                    for (o, b) in blk.iter_mut().zip(&base[s..]) {
-                        *o = b + a * *o;
-                    }
-                })
-            }
+        two_pass_axpy(self, t, x, base, a, out, dydt)
+    }
+}
+
+/// The default [`OdeSystem::rhs_axpy`]: f(t, x) by `rhs` (into `dydt`, or
+/// into `out` itself), then out = base + a·f with `out` tested block by
+/// block. Also what a wrapper runs when it must see every derivative
+/// `rhs` produces (the adaptive driver's armed [`crate::adaptive::Guarded`]).
+#[inline]
+pub(crate) fn two_pass_axpy<S: OdeSystem + ?Sized>(
+    sys: &S,
+    t: f64,
+    x: &[f64],
+    base: &[f64],
+    a: f64,
+    out: &mut [f64],
+    dydt: Option<&mut [f64]>,
+) -> bool {
+    use crate::explicit::kernels::update_checked;
+    match dydt {
+        Some(d) => {
+            sys.rhs(t, x, d);
+            let d = &*d;
+            update_checked(out, |s, blk| {
+                for ((o, b), f) in blk.iter_mut().zip(&base[s..]).zip(&d[s..]) {
+                    *o = b + a * f;
+                }
+            })
+        }
+        None => {
+            sys.rhs(t, x, out);
+            update_checked(out, |s, blk| {
+                for (o, b) in blk.iter_mut().zip(&base[s..]) {
+                    *o = b + a * *o;
+                }
+            })
         }
     }
 }

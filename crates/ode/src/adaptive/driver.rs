@@ -110,6 +110,12 @@ impl<S: OdeSystem + ?Sized> OdeSystem for Guarded<'_, S> {
         out: &mut [f64],
         dydt: Option<&mut [f64]>,
     ) -> bool {
+        if self.armed.get() {
+            // A fused override never hands f out; armed, every derivative
+            // must pass `check`, so f goes through `rhs` (the default's two
+            // passes, the same bits by the override's contract).
+            return crate::system::two_pass_axpy(self, t, x, base, a, out, dydt);
+        }
         self.inner.rhs_axpy(t, x, base, a, out, dydt)
     }
 }
@@ -791,5 +797,66 @@ where
             error,
             solution: Box::new(sol),
         }),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// f = (y₀, 1/(1 − t)): ∞ at t = 1 from a finite y, with a fused
+    /// update that never materialises f.
+    struct Pole;
+    impl OdeSystem for Pole {
+        fn dim(&self) -> usize {
+            2
+        }
+        fn rhs(&self, t: f64, y: &[f64], d: &mut [f64]) {
+            d[0] = y[0];
+            d[1] = 1.0 / (1.0 - t);
+        }
+        fn rhs_axpy(
+            &self,
+            t: f64,
+            x: &[f64],
+            base: &[f64],
+            a: f64,
+            out: &mut [f64],
+            dydt: Option<&mut [f64]>,
+        ) -> bool {
+            let f = [x[0], 1.0 / (1.0 - t)];
+            if let Some(d) = dydt {
+                d.copy_from_slice(&f);
+            }
+            out[0] = base[0] + a * f[0];
+            out[1] = base[1] + a * f[1];
+            out.iter().all(|v| v.is_finite())
+        }
+    }
+
+    #[test]
+    fn an_armed_guard_sees_the_derivative_of_a_fused_update() {
+        let y = [1.0, 0.0];
+        let mut out = [0.0; 2];
+        let g = Guarded::new(&Pole);
+        // Unarmed: the override runs and nothing is recorded.
+        assert!(!g.rhs_axpy(1.0, &y, &y, 0.1, &mut out, None));
+        assert!(g.failure().is_none());
+        g.arm();
+        for dydt in [None, Some(&mut [0.0; 2][..])] {
+            g.disarm();
+            g.arm();
+            let ok = g.rhs_axpy(1.0, &y, &y, 0.1, &mut out, dydt);
+            assert!(!ok);
+            // The same bits as the override: out = y + 0.1·(1, ∞).
+            assert_eq!(out, [1.1, f64::INFINITY]);
+            match g.failure() {
+                Some(OdeError::NonFinite { t, index, value }) => {
+                    assert_eq!((t, index), (1.0, 1));
+                    assert_eq!(value, f64::INFINITY);
+                }
+                other => panic!("expected NonFinite at t = 1, got {other:?}"),
+            }
+        }
     }
 }
