@@ -12,6 +12,12 @@
 //! - `vector`: the same methods written with a separate pass per vector
 //!   operation (f into k, then y += Δt·k), the way a loop over vector
 //!   operations is written.
+//! - `checked` (forward Euler): the fused pass that also tells whether
+//!   every value it wrote is finite, which a stepper must know before it
+//!   returns a state as `Ok`; the ratio checked / fused is the price of
+//!   that test alone (the fused floor has none). At n = 10⁶ the two 8 MB
+//!   states stay in this machine's 32 MB L3, so the pass is bound by
+//!   arithmetic, not memory, and the test shows in the time.
 //!
 //! Sides: `step` (`Stepper::step`, in place), `step_into` (out of place,
 //! the path `ode::solve` takes, which lets a chain tableau use the system's
@@ -133,6 +139,26 @@ impl Hand {
 
     fn fused_forward_euler(&mut self, y: &[f64], dt: f64, y_new: &mut [f64]) {
         fused_pass(y, y, dt, y_new, None);
+    }
+
+    /// The fused forward Euler pass that also answers whether y_new is
+    /// finite (OR of the bits of v − v, +0 iff v is finite): the floor of
+    /// a stepper that must report a non-finite state rather than return it.
+    fn checked_forward_euler(&mut self, y: &[f64], dt: f64, y_new: &mut [f64]) -> bool {
+        let n = y.len();
+        for i in [0, n - 1] {
+            y_new[i] = y[i] + dt * lap(y, i, n);
+        }
+        #[allow(clippy::eq_op)]
+        let bits = |v: f64| (v - v).to_bits();
+        let mut nonfinite = bits(y_new[0]) | bits(y_new[n - 1]);
+        let inner = y.windows(3).zip(&y[1..n - 1]);
+        for ((w, b), o) in inner.zip(&mut y_new[1..n - 1]) {
+            let v = b + dt * (w[0] - 2.0 * w[1] + w[2]);
+            *o = v;
+            nonfinite |= bits(v);
+        }
+        nonfinite == 0
     }
 
     /// ỹ₁ = y + Δt Ay, then y_new = ½y + ½(ỹ₁ + Δt Aỹ₁) in one pass.
@@ -301,6 +327,21 @@ fn one_method<St: Stepper<Heat1d>>(
             std::mem::swap(&mut hb.0, &mut hb.1);
         },
     );
+    if id == "forward_euler" {
+        let mut hc = (y0.clone(), vec![0.0; n]);
+        timed(
+            g,
+            group,
+            format!("{id}/checked_hand/{n}"),
+            || (),
+            |_| {
+                fresh(&mut hc.0);
+                let ok = hand.checked_forward_euler(black_box(&hc.0), black_box(DT), &mut hc.1);
+                std::mem::swap(&mut hc.0, &mut hc.1);
+                ok
+            },
+        );
+    }
     if id == "forward_euler" || id == "rk4" {
         let mut yv = y0.clone();
         timed(
@@ -407,12 +448,14 @@ fn summary() {
             };
             let r = |side: &str| get(&format!("{g}/{side}/{n}")).map(|t| t / fused);
             let vector = get(&format!("{g}/vector_hand/{n}")).map(|t| t / fused);
+            let checked = get(&format!("{g}/checked_hand/{n}")).map(|t| t / fused);
             let f = |x: Option<f64>| x.map_or("—".into(), |x| format!("{x:.2}"));
             println!(
-                "RATIOS {id:<14} n = {n:<8} step {:>5}  step_into {:>5}  (vector loop / fused {:>5})",
+                "RATIOS {id:<14} n = {n:<8} step {:>5}  step_into {:>5}  (vector loop / fused {:>5}, checked loop / fused {:>5})",
                 f(r("step")),
                 f(r("step_into")),
-                f(vector)
+                f(vector),
+                f(checked)
             );
         }
     }
