@@ -8,7 +8,8 @@
 //!   10 s (the study's check 5, no ball), for both engines;
 //! - **tumbling energy**: the largest total energy over the run relative to
 //!   the initial one (an engine must not create energy; ≤ 1), and the
-//!   kinetic energy left after 6 s (settling);
+//!   kinetic energy left after 6 s (settling; odelab's includes the
+//!   half kick gΔt/2 its state holds for every body at rest);
 //! - **time per step**: the median over 7 repeats of a whole run (stack
 //!   10 s = 600 steps, tumbling_boxes 6 s = 360 steps) from the initial
 //!   state, setup included on both sides, and the ratio odelab / rapier;
@@ -169,6 +170,20 @@ fn stack_drifts() -> (f64, f64) {
     (ours, theirs)
 }
 
+/// Σ ½m(gΔt/2)² over the dynamic bodies: the splitting's state holds P
+/// after the step's closing half kick, so a body at rest on a floor
+/// carries v = gΔt/2 in it.
+fn half_kick_energy(scene: &Scene) -> f64 {
+    let g = scene.spec.forces.gravity.map_or(0.0, rigid::math::norm);
+    scene
+        .system
+        .bodies
+        .iter()
+        .filter(|b| b.is_dynamic() && b.inv_mass > 0.0)
+        .map(|b| 0.5 / b.inv_mass * (0.5 * g * scene.spec.dt).powi(2))
+        .sum()
+}
+
 /// (max total energy / initial, kinetic energy at the end) for both.
 fn tumbling_energy() -> ((f64, f64), (f64, f64)) {
     let scene = tumbling_no_drag();
@@ -213,8 +228,12 @@ fn figures(_: &mut Criterion) {
     );
     let (o, r) = tumbling_energy();
     eprintln!(
-        "tumbling_boxes (no drag, 6 s): max E/E0 odelab {:.6}, rapier {:.6}; kinetic energy left odelab {:.3e} J, rapier {:.3e} J",
-        o.0, r.0, o.1, r.1
+        "tumbling_boxes (no drag, 6 s): max E/E0 odelab {:.6}, rapier {:.6}; kinetic energy left odelab {:.3e} J (of which up to {:.3e} J is the splitting's half kick gΔt/2 held by bodies at rest), rapier {:.3e} J",
+        o.0,
+        r.0,
+        o.1,
+        half_kick_energy(&tumbling_no_drag()),
+        r.1
     );
     for name in ["stack", "tumbling_boxes"] {
         let scene = run_scene(name);
