@@ -94,16 +94,40 @@ type Builder = fn(usize) -> EmbeddedRk;
 #[test]
 fn builtin_kernels_give_the_bits_of_the_tableau_path() {
     let kepler = Kepler::new(0.5);
+    let lorenz = Lorenz::standard();
     let cases: [(Builder, ode::Tableau); 2] = [
         (EmbeddedRk::bs3, ode::adaptive::bs3()),
         (EmbeddedRk::dopri5, ode::adaptive::dopri5()),
     ];
+    // Dimensions through every shape of the norms' lanes: fused (4), wide
+    // (12), a whole 32-component block and a ragged one (40), and one that
+    // ends off a multiple of 4 lanes (13 copies of Lorenz: 39 = 32 + 7);
+    // per-component tolerances take the norms' other path.
+    let dims: [(&dyn Problem, usize, bool); 6] = [
+        (&kepler, 1, false),
+        (&kepler, 3, false),
+        (&kepler, 10, false),
+        (&kepler, 10, true),
+        (&lorenz, 13, false),
+        (&lorenz, 13, true),
+    ];
     for (make, tableau) in cases {
-        for m in [1, 3] {
-            let n = 4 * m;
-            let sys = Copies { p: &kepler, m };
-            let y0: Vec<f64> = kepler.y0().iter().copied().cycle().take(n).collect();
-            let tol = Tolerances::new(1e-8, 1e-10, n).unwrap();
+        for (p, m, per_component) in dims {
+            let n = p.dim() * m;
+            let sys = Copies { p, m };
+            let y0: Vec<f64> = p.y0().iter().copied().cycle().take(n).collect();
+            let tol = if per_component {
+                let rtol: Vec<f64> = (0..n).map(|i| 1e-8 * (1.0 + (i % 7) as f64)).collect();
+                let atol: Vec<f64> = (0..n).map(|i| 1e-10 * (1.0 + (i % 5) as f64)).collect();
+                Tolerances::new(
+                    ode::adaptive::Tol::PerComponent(rtol),
+                    ode::adaptive::Tol::PerComponent(atol),
+                    n,
+                )
+                .unwrap()
+            } else {
+                Tolerances::new(1e-8, 1e-10, n).unwrap()
+            };
             let opts = SolveOptions {
                 output: Output::Steps,
                 h0: Some(1e-2),
@@ -113,8 +137,8 @@ fn builtin_kernels_give_the_bits_of_the_tableau_path() {
             let a = solve_adaptive(&mut make(n), &problem, &tol, &opts).unwrap();
             let mut user = EmbeddedRk::new(tableau.clone(), n).unwrap();
             let b = solve_adaptive(&mut user, &problem, &tol, &opts).unwrap();
-            assert_eq!(a.t, b.t, "{} n = {n}", tableau.id());
-            assert_eq!(a.y, b.y, "{} n = {n}", tableau.id());
+            assert_eq!(a.t, b.t, "{} {} n = {n}", tableau.id(), p.name());
+            assert_eq!(a.y, b.y, "{} {} n = {n}", tableau.id(), p.name());
             assert_eq!(a.stats, b.stats);
         }
     }
