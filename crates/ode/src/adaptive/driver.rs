@@ -842,7 +842,6 @@ mod tests {
         // Unarmed: the override runs and nothing is recorded.
         assert!(!g.rhs_axpy(1.0, &y, &y, 0.1, &mut out, None));
         assert!(g.failure().is_none());
-        g.arm();
         for dydt in [None, Some(&mut [0.0; 2][..])] {
             g.disarm();
             g.arm();
