@@ -193,6 +193,15 @@ fn rhs_axpy_reports_whether_out_is_finite() {
                         let ok = sys.rhs_axpy(0.0, &x, &x, 1.0, &mut out, d);
                         assert_eq!(ok, out.iter().all(|o| o.is_finite()), "n = {n}, {v}");
                         assert!(!ok, "n = {n}, bad = {bad}, {v}");
+                        // The base as a separate copy (a later stage's
+                        // update): the other loop, the same bits.
+                        let base = x.clone();
+                        let mut apart = vec![0.0; n];
+                        let d = with_f.then_some(&mut f[..]);
+                        let ok_apart = sys.rhs_axpy(0.0, &x, &base, 1.0, &mut apart, d);
+                        assert_eq!(ok_apart, ok, "n = {n}, bad = {bad}, {v}");
+                        let bits = |w: &[f64]| w.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+                        assert_eq!(bits(&apart), bits(&out), "n = {n}, bad = {bad}, {v}");
                     }
                 }
             }

@@ -337,39 +337,11 @@ impl Heat1d {
         let s = (std::f64::consts::PI / (2.0 * (self.n + 1) as f64)).sin();
         -4.0 * self.coef * s * s
     }
-}
 
-impl OdeSystem for Heat1d {
-    #[inline]
-    fn dim(&self) -> usize {
-        self.n
-    }
-    #[inline]
-    fn rhs(&self, _t: f64, y: &[f64], d: &mut [f64]) {
-        let n = self.n;
-        let c = self.coef;
-        if n == 1 {
-            d[0] = -2.0 * c * y[0];
-            return;
-        }
-        if n == 0 {
-            return;
-        }
-        d[0] = c * (y[1] - 2.0 * y[0]);
-        // Windows keep the interior loop free of bounds checks.
-        for (di, w) in d[1..n - 1].iter_mut().zip(y.windows(3)) {
-            *di = c * (w[0] - 2.0 * w[1] + w[2]);
-        }
-        d[n - 1] = c * (y[n - 2] - 2.0 * y[n - 1]);
-    }
-    /// The stencil and the stage update in one loop: fᵢ is computed with
-    /// the expression of `rhs`, so the result is bitwise the default's.
-    /// Finiteness is tested on each value as it is written: v − v is +0
-    /// (no bit set) for a finite v and NaN otherwise, so the OR of those
-    /// bits over the pass is zero iff every value is finite. A subtract
-    /// and an OR per element, where |v| ≤ MAX costs a mask, a compare and
-    /// an OR (measured 12.2 → 11.4 ms for 20 steps at n = 10⁶).
-    fn rhs_axpy(
+    /// The body of [`OdeSystem::rhs_axpy`], inlined into [`StencilAxpy`]'s
+    /// `with_simd` so that it is compiled with the dispatched features.
+    #[inline(always)]
+    fn stencil_axpy(
         &self,
         _t: f64,
         x: &[f64],
@@ -407,6 +379,17 @@ impl OdeSystem for Heat1d {
                     nonfinite |= bits(v);
                 }
             }
+            // Forward Euler and every first stage update from the point
+            // the stencil reads: one input stream instead of two (the
+            // second load per element cost 14 % at n = 10⁶ in cache), and
+            // w[1] is base[i], so the value is the same.
+            None if std::ptr::eq(x, base) => {
+                for (w, o) in x.windows(3).zip(inner.iter_mut()) {
+                    let v = w[1] + a * (c * (w[0] - 2.0 * w[1] + w[2]));
+                    *o = v;
+                    nonfinite |= bits(v);
+                }
+            }
             None => {
                 for ((w, b), o) in stencil.zip(inner.iter_mut()) {
                     let v = b + a * (c * (w[0] - 2.0 * w[1] + w[2]));
@@ -416,6 +399,97 @@ impl OdeSystem for Heat1d {
             }
         }
         nonfinite == 0
+    }
+}
+
+/// [`Heat1d`]'s fused update as a `pulp` operation: `with_simd` is
+/// compiled with the CPU features `pulp` dispatches to and the pass is
+/// inlined into it (a closure would not be: its call shim stays a
+/// baseline function, measured without a single AVX instruction).
+struct StencilAxpy<'a> {
+    sys: &'a Heat1d,
+    t: f64,
+    x: &'a [f64],
+    base: &'a [f64],
+    a: f64,
+    out: &'a mut [f64],
+    dydt: Option<&'a mut [f64]>,
+}
+
+impl pulp::WithSimd for StencilAxpy<'_> {
+    type Output = bool;
+    #[inline(always)]
+    fn with_simd<S: pulp::Simd>(self, _simd: S) -> bool {
+        let StencilAxpy {
+            sys,
+            t,
+            x,
+            base,
+            a,
+            out,
+            dydt,
+        } = self;
+        sys.stencil_axpy(t, x, base, a, out, dydt)
+    }
+}
+
+impl OdeSystem for Heat1d {
+    #[inline]
+    fn dim(&self) -> usize {
+        self.n
+    }
+    #[inline]
+    fn rhs(&self, _t: f64, y: &[f64], d: &mut [f64]) {
+        let n = self.n;
+        let c = self.coef;
+        if n == 1 {
+            d[0] = -2.0 * c * y[0];
+            return;
+        }
+        if n == 0 {
+            return;
+        }
+        d[0] = c * (y[1] - 2.0 * y[0]);
+        // Windows keep the interior loop free of bounds checks.
+        for (di, w) in d[1..n - 1].iter_mut().zip(y.windows(3)) {
+            *di = c * (w[0] - 2.0 * w[1] + w[2]);
+        }
+        d[n - 1] = c * (y[n - 2] - 2.0 * y[n - 1]);
+    }
+    /// The stencil and the stage update in one loop: fᵢ is computed with
+    /// the expression of `rhs`, so the result is bitwise the default's.
+    /// Finiteness is tested on each value as it is written: v − v is +0
+    /// (no bit set) for a finite v and NaN otherwise, so the OR of those
+    /// bits over the pass is zero iff every value is finite. A subtract
+    /// and an OR per element, where |v| ≤ MAX costs a mask, a compare and
+    /// an OR (measured 12.2 → 11.4 ms for 20 steps at n = 10⁶).
+    ///
+    /// The pass runs under `pulp`'s run-time dispatch, compiled for the
+    /// widest vectors the CPU has (AVX2 here, four doubles an instruction)
+    /// instead of the SSE2 baseline. At n = 10⁶ the states sit in L3: an
+    /// SSE2 pass is bound by arithmetic, where the finiteness test cost
+    /// 1.36× the unchecked loop; an AVX2 pass is bound by the cache's
+    /// bandwidth and the test is lost in it. Rust contracts no a·b + c
+    /// into an FMA and reorders no sum at any width, so the bits are the
+    /// baseline's.
+    fn rhs_axpy(
+        &self,
+        t: f64,
+        x: &[f64],
+        base: &[f64],
+        a: f64,
+        out: &mut [f64],
+        dydt: Option<&mut [f64]>,
+    ) -> bool {
+        pulp::Arch::new().dispatch(StencilAxpy {
+            sys: self,
+            t,
+            x,
+            base,
+            a,
+            out,
+            dydt,
+        })
     }
     fn jacobian(&self, _t: f64, _y: &[f64], j: &mut [f64]) -> bool {
         let n = self.n;
