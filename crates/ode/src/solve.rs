@@ -330,7 +330,7 @@ impl Entry {
         match scheme {
             Scheme::Fixed { dt } => match &self.kind {
                 Kind::Explicit(c) => {
-                    let mut st = ExplicitRk::from_coefficients(c.clone(), n);
+                    let mut st = ExplicitRk::for_step_into(c.clone(), n);
                     drive_fixed(&mut st, sys, problem, dt, opts, label)
                 }
                 Kind::SspRk2 => drive_fixed(&mut SspRk2::new(n), sys, problem, dt, opts, label),

@@ -99,4 +99,21 @@ fn a_plain_solve_allocates_four_times() {
     assert_eq!(n, 5, "rk4: {n} allocations");
     assert_eq!(s.y, s.y_end);
     assert_eq!(s.t, vec![1.0]);
+    // Forward Euler on a large state: one fused pass per step, nothing
+    // stored, so the stepper holds no buffer and only the driver's three
+    // remain.
+    let heat = ode::problems::Heat1d::with_coefficient(200, 1.0);
+    let y0 = heat.y0();
+    let before = allocs();
+    let s = solve(
+        &Ivp::new(&heat, (0.0, 0.1), &y0),
+        "forward_euler",
+        Scheme::fixed(1e-3),
+        &opts,
+    )
+    .unwrap();
+    let n = allocs() - before;
+    assert_eq!(s.stats.accepted, 100);
+    assert_eq!(n, 3, "forward_euler: {n} allocations");
+    assert_eq!(s.y, s.y_end);
 }
