@@ -15,15 +15,21 @@
 //! - `checked` (forward Euler): the fused pass that also tells whether
 //!   every value it wrote is finite, which a stepper must know before it
 //!   returns a state as `Ok`; the ratio checked / fused is the price of
-//!   that test alone (the fused floor has none). At n = 10⁶ the two 8 MB
-//!   states stay in this machine's 32 MB L3, so the pass is bound by
-//!   arithmetic, not memory, and the test shows in the time.
+//!   that test alone (the fused floor has none).
+//!
+//! The fused and checked floors run under `pulp`'s run-time dispatch, so
+//! they are compiled for the CPU's widest vectors (AVX2 here), as
+//! `Heat1d`'s own fused update is: the strongest loops this machine runs.
+//! At n = 10⁶ the two 8 MB states stay in the 32 MB L3: an SSE2 pass there
+//! is bound by arithmetic (the finiteness test cost 1.36× the unchecked
+//! pass), an AVX2 pass by the cache's bandwidth.
 //!
 //! Sides: `step` (`Stepper::step`, in place), `step_into` (out of place,
 //! the path `ode::solve` takes, which lets a chain tableau use the system's
 //! fused `rhs_axpy`) and, at n = 10⁶, `solve` (`ode::solve` with
 //! `Scheme::fixed` over 20 steps, against 20 steps of the fused loop with
-//! its two buffers allocated in the timed closure like the solve's).
+//! its states and work buffers allocated in the timed closure like the
+//! solve's).
 //!
 //! Δt = 0.1 keeps z = λΔt ∈ (−0.4, 0) for every eigenvalue, inside every
 //! method's stability interval. At n = 2 each iteration steps a fresh copy
@@ -135,16 +141,41 @@ impl Hand {
         }
     }
 
+    /// Only the buffers method `id`'s fused floor uses, as a program
+    /// written for that method would allocate: none for forward Euler,
+    /// k₁…k₃ and two stage arguments for RK4.
+    fn for_method(id: &str, n: usize) -> Self {
+        let (ks, ss) = match id {
+            "forward_euler" => (0, 0),
+            "ssp_rk2" => (0, 1),
+            "ssp_rk3" => (0, 2),
+            _ => (3, 2),
+        };
+        Hand {
+            k: std::array::from_fn(|i| vec![0.0; if i < ks { n } else { 0 }]),
+            s: std::array::from_fn(|i| vec![0.0; if i < ss { n } else { 0 }]),
+        }
+    }
+
     // ---- fused loops: y → y_new ----
 
-    fn fused_forward_euler(&mut self, y: &[f64], dt: f64, y_new: &mut [f64]) {
-        fused_pass(y, y, dt, y_new, None);
+    #[inline(always)]
+    fn fused_forward_euler_body(&mut self, y: &[f64], dt: f64, y_new: &mut [f64]) {
+        // One input stream: the centre of each window is yᵢ itself.
+        let n = y.len();
+        for i in [0, n - 1] {
+            y_new[i] = y[i] + dt * lap(y, i, n);
+        }
+        for (w, o) in y.windows(3).zip(&mut y_new[1..n - 1]) {
+            *o = w[1] + dt * (w[0] - 2.0 * w[1] + w[2]);
+        }
     }
 
     /// The fused forward Euler pass that also answers whether y_new is
     /// finite (OR of the bits of v − v, +0 iff v is finite): the floor of
     /// a stepper that must report a non-finite state rather than return it.
-    fn checked_forward_euler(&mut self, y: &[f64], dt: f64, y_new: &mut [f64]) -> bool {
+    #[inline(always)]
+    fn checked_forward_euler_body(&mut self, y: &[f64], dt: f64, y_new: &mut [f64]) -> bool {
         let n = y.len();
         for i in [0, n - 1] {
             y_new[i] = y[i] + dt * lap(y, i, n);
@@ -152,9 +183,8 @@ impl Hand {
         #[allow(clippy::eq_op)]
         let bits = |v: f64| (v - v).to_bits();
         let mut nonfinite = bits(y_new[0]) | bits(y_new[n - 1]);
-        let inner = y.windows(3).zip(&y[1..n - 1]);
-        for ((w, b), o) in inner.zip(&mut y_new[1..n - 1]) {
-            let v = b + dt * (w[0] - 2.0 * w[1] + w[2]);
+        for (w, o) in y.windows(3).zip(&mut y_new[1..n - 1]) {
+            let v = w[1] + dt * (w[0] - 2.0 * w[1] + w[2]);
             *o = v;
             nonfinite |= bits(v);
         }
@@ -162,7 +192,8 @@ impl Hand {
     }
 
     /// ỹ₁ = y + Δt Ay, then y_new = ½y + ½(ỹ₁ + Δt Aỹ₁) in one pass.
-    fn fused_ssp_rk2(&mut self, y: &[f64], dt: f64, y_new: &mut [f64]) {
+    #[inline(always)]
+    fn fused_ssp_rk2_body(&mut self, y: &[f64], dt: f64, y_new: &mut [f64]) {
         let y1 = &mut self.s[0];
         fused_pass(y, y, dt, y1, None);
         let n = y.len();
@@ -172,7 +203,8 @@ impl Hand {
     }
 
     /// ỹ₁ = y + Δt Ay; y½ = ¾y + ¼(ỹ₁ + Δt Aỹ₁); y_new = ⅓y + ⅔(y½ + Δt Ay½).
-    fn fused_ssp_rk3(&mut self, y: &[f64], dt: f64, y_new: &mut [f64]) {
+    #[inline(always)]
+    fn fused_ssp_rk3_body(&mut self, y: &[f64], dt: f64, y_new: &mut [f64]) {
         let [y1, yh] = &mut self.s;
         fused_pass(y, y, dt, y1, None);
         let n = y.len();
@@ -186,7 +218,8 @@ impl Hand {
 
     /// RK4 with each stage's argument written in the pass that evaluates
     /// the previous stage, and k₄ folded into the final sum.
-    fn fused_rk4(&mut self, y: &[f64], dt: f64, y_new: &mut [f64]) {
+    #[inline(always)]
+    fn fused_rk4_body(&mut self, y: &[f64], dt: f64, y_new: &mut [f64]) {
         let [k1, k2, k3, _] = &mut self.k;
         let [s, s2] = &mut self.s;
         let h2 = 0.5 * dt;
@@ -231,6 +264,77 @@ impl Hand {
         for (i, yi) in y.iter_mut().enumerate() {
             *yi += h6 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
         }
+    }
+}
+
+/// Which floor a [`Floor`] runs.
+#[derive(Clone, Copy)]
+enum Pass {
+    ForwardEuler,
+    CheckedForwardEuler,
+    SspRk2,
+    SspRk3,
+    Rk4,
+}
+
+/// One floor step as a `pulp` operation: `with_simd` is compiled with the
+/// dispatched CPU features and the floor's body is inlined into it (a
+/// closure is not: its call shim stays a baseline function).
+struct Floor<'a> {
+    hand: &'a mut Hand,
+    pass: Pass,
+    y: &'a [f64],
+    dt: f64,
+    y_new: &'a mut [f64],
+}
+
+impl pulp::WithSimd for Floor<'_> {
+    type Output = bool;
+    #[inline(always)]
+    fn with_simd<S: pulp::Simd>(self, _simd: S) -> bool {
+        let Floor {
+            hand,
+            pass,
+            y,
+            dt,
+            y_new,
+        } = self;
+        match pass {
+            Pass::ForwardEuler => hand.fused_forward_euler_body(y, dt, y_new),
+            Pass::CheckedForwardEuler => return hand.checked_forward_euler_body(y, dt, y_new),
+            Pass::SspRk2 => hand.fused_ssp_rk2_body(y, dt, y_new),
+            Pass::SspRk3 => hand.fused_ssp_rk3_body(y, dt, y_new),
+            Pass::Rk4 => hand.fused_rk4_body(y, dt, y_new),
+        }
+        true
+    }
+}
+
+impl Hand {
+    fn run(&mut self, pass: Pass, y: &[f64], dt: f64, y_new: &mut [f64]) -> bool {
+        let hand = self;
+        pulp::Arch::new().dispatch(Floor {
+            hand,
+            pass,
+            y,
+            dt,
+            y_new,
+        })
+    }
+    fn fused_forward_euler(&mut self, y: &[f64], dt: f64, y_new: &mut [f64]) {
+        self.run(Pass::ForwardEuler, y, dt, y_new);
+    }
+    fn checked_forward_euler(&mut self, y: &[f64], dt: f64, y_new: &mut [f64]) -> bool {
+        self.run(Pass::CheckedForwardEuler, y, dt, y_new)
+    }
+    fn fused_ssp_rk2(&mut self, y: &[f64], dt: f64, y_new: &mut [f64]) {
+        self.run(Pass::SspRk2, y, dt, y_new);
+    }
+    fn fused_ssp_rk3(&mut self, y: &[f64], dt: f64, y_new: &mut [f64]) {
+        self.run(Pass::SspRk3, y, dt, y_new);
+    }
+    fn fused_rk4(&mut self, y: &[f64], dt: f64, y_new: &mut [f64]) {
+        self.run(Pass::Rk4, y, dt, y_new);
     }
 }
 
@@ -362,7 +466,8 @@ fn one_method<St: Stepper<Heat1d>>(
 }
 
 /// 20 steps at n = 10⁶ through `ode::solve` against 20 steps of the fused
-/// loop (which allocates its two state buffers per run, as the solve does).
+/// loop, which allocates per run its two state buffers and the buffers
+/// its method needs, as the solve allocates its states and workspace.
 fn through_solve(g: &mut Group<'_>, group: &str) {
     let sys = Heat1d::with_coefficient(BIG, 1.0);
     let y0 = sys.y0();
@@ -380,7 +485,6 @@ fn through_solve(g: &mut Group<'_>, group: &str) {
         )
         .unwrap();
         assert_eq!(sol.stats.accepted, SOLVE_STEPS as u64);
-        let mut hand = Hand::new(BIG);
         timed(
             g,
             group,
@@ -403,6 +507,9 @@ fn through_solve(g: &mut Group<'_>, group: &str) {
             format!("{id}/fused_hand/{SOLVE_STEPS}"),
             || (),
             |_| {
+                // The whole program's memory, allocated per run as the
+                // solve allocates its states and its stepper's workspace.
+                let mut hand = Hand::for_method(id, BIG);
                 let mut y = y0.clone();
                 let mut y_new = vec![0.0; BIG];
                 for _ in 0..SOLVE_STEPS {
@@ -476,7 +583,32 @@ fn summary() {
 
 criterion_group!(benches, explicit);
 
+/// glibc's allocator settings for the whole run: freed memory stays in
+/// the heap instead of going back to the kernel.
+const HEAP_KEPT: &str =
+    "glibc.malloc.trim_threshold=4294967296:glibc.malloc.mmap_threshold=1073741824";
+
 fn main() {
+    // By default glibc hands a freed block of 8 MB back to the kernel
+    // (or not), depending on where the small blocks of the run happen to
+    // sit, and the next run then takes ~4,000 fresh page faults (measured
+    // by /proc/self/stat: 3,875 per 20-step run on both sides). Which side
+    // pays them changed from run to run, and moved the solve / floor ratio
+    // between 0.76 and 1.56. With the heap kept, neither side faults after
+    // the warm-up and both still pay for their zeroed buffers. The
+    // settings are read at start-up, so the bench runs itself again with
+    // them.
+    if std::env::var("GLIBC_TUNABLES").ok().as_deref() != Some(HEAP_KEPT) {
+        let status = std::env::current_exe()
+            .and_then(|exe| {
+                std::process::Command::new(exe)
+                    .args(std::env::args_os().skip(1))
+                    .env("GLIBC_TUNABLES", HEAP_KEPT)
+                    .status()
+            })
+            .expect("the bench runs itself with the allocator settings");
+        std::process::exit(status.code().unwrap_or(1));
+    }
     benches();
     Criterion::default().configure_from_args().final_summary();
     summary();
