@@ -4,7 +4,8 @@
 //! Problems: Van der Pol (μ = 1, [0, 8]), Lorenz ([0, 2]), Kepler
 //! (e = 0.6, one orbit), the 1-D Brusselator (n = 64, [0, 10]), a chain of
 //! 10 unit masses and springs with fixed ends (n = 20, [0, 20]) and
-//! y' = −y (n = 1, [0, 2]), at tolerances rtol = atol = 1e-3 … 1e-10.
+//! y' = −y (n = 1, [0, 2]), at tolerances rtol = atol = 1e-3 … 1e-10, and
+//! our `solve` and `generic` sides also at 1e-2 (see `OURS_LOOSE`).
 //! Sides, named `problem/method/side/tolerance`:
 //! - `solve`: the documented entry point `ode::solve(&Ivp, id, Scheme,
 //!   &opts)` (id looked up, stepper built, solved);
@@ -362,6 +363,14 @@ fn hand_rk4<P: OdeSystem + ?Sized, const N: usize>(
 }
 
 const TOLS: [f64; 5] = [1e-3, 1e-5, 1e-7, 1e-9, 1e-10];
+/// One looser tolerance for our two sides only. At equal tolerance our
+/// pairs land well below the peer's error (dop853 on the chain: 2.7e-4
+/// against 2.2e-3 at 1e-3), so without it our dop853 curve stops short of
+/// the peer's loosest errors, and there the matched-error ratio would
+/// compare the peer's Dop853 with our dopri5 alone. The common error
+/// range is still capped by the peer's own curve, so this adds no error
+/// level the peer was not measured at.
+const OURS_LOOSE: [f64; 1] = [1e-2];
 
 fn record(
     problem: &'static str,
@@ -389,6 +398,14 @@ fn run<P: OdeSystem, const N: usize>(c: &mut Criterion, case: &Case<'_, P>) {
     let (p, t1, y0, r) = (case.p, case.t1, &case.y0[..], &case.reference[..]);
     let name = case.name;
     let dp = Dp5::new();
+    for tol in OURS_LOOSE {
+        for id in ["dopri5", "dop853"] {
+            let (y, e) = via_solve(p, t1, y0, id, tol);
+            record(name, id, "solve", tol, err(&y, r), e);
+            let (y, e) = via_generic(p, t1, y0, id, tol);
+            record(name, id, "generic", tol, err(&y, r), e);
+        }
+    }
     for tol in TOLS {
         for (id, eight) in [("dopri5", false), ("dop853", true)] {
             // Evaluations counted at the system, not trusted from either
@@ -420,6 +437,16 @@ fn run<P: OdeSystem, const N: usize>(c: &mut Criterion, case: &Case<'_, P>) {
     let group = name.to_string();
     let mut g = c.benchmark_group(name);
     g.sample_size(SAMPLE_SIZE);
+    for tol in OURS_LOOSE {
+        for id in ["dopri5", "dop853"] {
+            timed(&mut g, &group, format!("{id}/solve/{tol:e}"), || {
+                via_solve(black_box(p), t1, black_box(y0), id, tol)
+            });
+            timed(&mut g, &group, format!("{id}/generic/{tol:e}"), || {
+                via_generic(black_box(p), t1, black_box(y0), id, tol)
+            });
+        }
+    }
     for tol in TOLS {
         for (id, eight) in [("dopri5", false), ("dop853", true)] {
             timed(&mut g, &group, format!("{id}/solve/{tol:e}"), || {
