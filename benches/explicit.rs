@@ -313,13 +313,18 @@ impl pulp::WithSimd for Floor<'_> {
 impl Hand {
     fn run(&mut self, pass: Pass, y: &[f64], dt: f64, y_new: &mut [f64]) -> bool {
         let hand = self;
-        pulp::Arch::new().dispatch(Floor {
+        let floor = Floor {
             hand,
             pass,
             y,
             dt,
             y_new,
-        })
+        };
+        // At n = 2 the dispatch itself would be most of the floor's time.
+        if y.len() < 64 {
+            return pulp::WithSimd::with_simd(floor, pulp::Scalar);
+        }
+        pulp::Arch::new().dispatch(floor)
     }
     fn fused_forward_euler(&mut self, y: &[f64], dt: f64, y_new: &mut [f64]) {
         self.run(Pass::ForwardEuler, y, dt, y_new);

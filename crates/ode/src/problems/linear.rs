@@ -481,6 +481,10 @@ impl OdeSystem for Heat1d {
         out: &mut [f64],
         dydt: Option<&mut [f64]>,
     ) -> bool {
+        // A short pass would spend more on the dispatch than it saves.
+        if self.n < 64 {
+            return self.stencil_axpy(t, x, base, a, out, dydt);
+        }
         pulp::Arch::new().dispatch(StencilAxpy {
             sys: self,
             t,
