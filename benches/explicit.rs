@@ -22,7 +22,9 @@
 //! `Heat1d`'s own fused update is: the strongest loops this machine runs.
 //! At n = 10⁶ the two 8 MB states stay in the 32 MB L3: an SSE2 pass there
 //! is bound by arithmetic (the finiteness test cost 1.36× the unchecked
-//! pass), an AVX2 pass by the cache's bandwidth.
+//! pass), an AVX2 pass is closer to the cache's bandwidth (the test cost
+//! 0.99–1.13× in three runs). Below 64 values the floors skip the
+//! dispatch, which would cost more than the loop.
 //!
 //! Sides: `step` (`Stepper::step`, in place), `step_into` (out of place,
 //! the path `ode::solve` takes, which lets a chain tableau use the system's

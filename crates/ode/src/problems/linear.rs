@@ -464,14 +464,15 @@ impl OdeSystem for Heat1d {
     /// and an OR per element, where |v| ≤ MAX costs a mask, a compare and
     /// an OR (measured 12.2 → 11.4 ms for 20 steps at n = 10⁶).
     ///
-    /// The pass runs under `pulp`'s run-time dispatch, compiled for the
-    /// widest vectors the CPU has (AVX2 here, four doubles an instruction)
-    /// instead of the SSE2 baseline. At n = 10⁶ the states sit in L3: an
-    /// SSE2 pass is bound by arithmetic, where the finiteness test cost
-    /// 1.36× the unchecked loop; an AVX2 pass is bound by the cache's
-    /// bandwidth and the test is lost in it. Rust contracts no a·b + c
+    /// From 64 values on, the pass runs under `pulp`'s run-time dispatch,
+    /// compiled for the widest vectors the CPU has (AVX2 here, four
+    /// doubles an instruction) instead of the SSE2 baseline. At n = 10⁶
+    /// the states sit in L3: an SSE2 pass is bound by arithmetic, where
+    /// the finiteness test cost 1.36× the unchecked loop; an AVX2 pass is
+    /// closer to the cache's bandwidth, and the test cost 0.99–1.13× the
+    /// unchecked AVX2 loop over three bench runs. Rust contracts no a·b + c
     /// into an FMA and reorders no sum at any width, so the bits are the
-    /// baseline's.
+    /// baseline's (tested against the two-pass default).
     fn rhs_axpy(
         &self,
         t: f64,
