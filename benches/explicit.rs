@@ -281,7 +281,7 @@ enum Pass {
 
 /// One floor step as a `pulp` operation: `with_simd` is compiled with the
 /// dispatched CPU features and the floor's body is inlined into it (a
-/// closure is not: its call shim stays a baseline function).
+/// small closure was not: its call shim stayed a baseline function).
 struct Floor<'a> {
     hand: &'a mut Hand,
     pass: Pass,

@@ -404,8 +404,10 @@ impl Heat1d {
 
 /// [`Heat1d`]'s fused update as a `pulp` operation: `with_simd` is
 /// compiled with the CPU features `pulp` dispatches to and the pass is
-/// inlined into it (a closure would not be: its call shim stays a
-/// baseline function, measured without a single AVX instruction).
+/// inlined into it. A closure is not reliably: one that fits in eight
+/// words goes through `pulp`'s register-passing path, where its call shim
+/// stayed a baseline function (no AVX instruction in the disassembly, SSE2
+/// speed).
 struct StencilAxpy<'a> {
     sys: &'a Heat1d,
     t: f64,
