@@ -398,15 +398,9 @@ fn run<P: OdeSystem, const N: usize>(c: &mut Criterion, case: &Case<'_, P>) {
     let (p, t1, y0, r) = (case.p, case.t1, &case.y0[..], &case.reference[..]);
     let name = case.name;
     let dp = Dp5::new();
-    for tol in OURS_LOOSE {
-        for id in ["dopri5", "dop853"] {
-            let (y, e) = via_solve(p, t1, y0, id, tol);
-            record(name, id, "solve", tol, err(&y, r), e);
-            let (y, e) = via_generic(p, t1, y0, id, tol);
-            record(name, id, "generic", tol, err(&y, r), e);
-        }
-    }
-    for tol in TOLS {
+    for tol in OURS_LOOSE.into_iter().chain(TOLS) {
+        // The peer and the hand loop only at the shared tolerances.
+        let shared = TOLS.contains(&tol);
         for (id, eight) in [("dopri5", false), ("dop853", true)] {
             // Evaluations counted at the system, not trusted from either
             // solver's statistics.
@@ -420,34 +414,29 @@ fn run<P: OdeSystem, const N: usize>(c: &mut Criterion, case: &Case<'_, P>) {
             record(name, id, "solve", tol, err(&y, r), e);
             let (y, e) = via_generic(p, t1, y0, id, tol);
             record(name, id, "generic", tol, err(&y, r), e);
-            let counted = Counted::new(p);
-            let (y, _) = peer::<_, N>(&counted, t1, y0, eight, tol);
-            record(
-                name,
-                id,
-                "ode_solvers",
-                tol,
-                err(&y, r),
-                counted.rhs_evals(),
-            );
+            if shared {
+                let counted = Counted::new(p);
+                let (y, _) = peer::<_, N>(&counted, t1, y0, eight, tol);
+                record(
+                    name,
+                    id,
+                    "ode_solvers",
+                    tol,
+                    err(&y, r),
+                    counted.rhs_evals(),
+                );
+            }
         }
-        let (y, e) = hand_dopri5::<_, N>(&dp, p, t1, y0, tol, first_step(p, t1, y0, tol));
-        record(name, "dopri5", "hand_loop", tol, err(&y, r), e);
+        if shared {
+            let (y, e) = hand_dopri5::<_, N>(&dp, p, t1, y0, tol, first_step(p, t1, y0, tol));
+            record(name, "dopri5", "hand_loop", tol, err(&y, r), e);
+        }
     }
     let group = name.to_string();
     let mut g = c.benchmark_group(name);
     g.sample_size(SAMPLE_SIZE);
-    for tol in OURS_LOOSE {
-        for id in ["dopri5", "dop853"] {
-            timed(&mut g, &group, format!("{id}/solve/{tol:e}"), || {
-                via_solve(black_box(p), t1, black_box(y0), id, tol)
-            });
-            timed(&mut g, &group, format!("{id}/generic/{tol:e}"), || {
-                via_generic(black_box(p), t1, black_box(y0), id, tol)
-            });
-        }
-    }
-    for tol in TOLS {
+    for tol in OURS_LOOSE.into_iter().chain(TOLS) {
+        let shared = TOLS.contains(&tol);
         for (id, eight) in [("dopri5", false), ("dop853", true)] {
             timed(&mut g, &group, format!("{id}/solve/{tol:e}"), || {
                 via_solve(black_box(p), t1, black_box(y0), id, tol)
@@ -455,14 +444,18 @@ fn run<P: OdeSystem, const N: usize>(c: &mut Criterion, case: &Case<'_, P>) {
             timed(&mut g, &group, format!("{id}/generic/{tol:e}"), || {
                 via_generic(black_box(p), t1, black_box(y0), id, tol)
             });
-            timed(&mut g, &group, format!("{id}/ode_solvers/{tol:e}"), || {
-                peer::<_, N>(black_box(p), t1, black_box(y0), eight, tol)
+            if shared {
+                timed(&mut g, &group, format!("{id}/ode_solvers/{tol:e}"), || {
+                    peer::<_, N>(black_box(p), t1, black_box(y0), eight, tol)
+                });
+            }
+        }
+        if shared {
+            let h0 = first_step(p, t1, y0, tol);
+            timed(&mut g, &group, format!("dopri5/hand_loop/{tol:e}"), || {
+                hand_dopri5::<_, N>(&dp, black_box(p), t1, black_box(y0), tol, h0)
             });
         }
-        let h0 = first_step(p, t1, y0, tol);
-        timed(&mut g, &group, format!("dopri5/hand_loop/{tol:e}"), || {
-            hand_dopri5::<_, N>(&dp, black_box(p), t1, black_box(y0), tol, h0)
-        });
     }
     g.finish();
 }

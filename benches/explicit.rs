@@ -162,7 +162,7 @@ impl Hand {
     // ---- fused loops: y → y_new ----
 
     #[inline(always)]
-    fn fused_forward_euler_body(&mut self, y: &[f64], dt: f64, y_new: &mut [f64]) {
+    fn fused_forward_euler(&mut self, y: &[f64], dt: f64, y_new: &mut [f64]) {
         // One input stream: the centre of each window is yᵢ itself.
         let n = y.len();
         for i in [0, n - 1] {
@@ -177,7 +177,7 @@ impl Hand {
     /// finite (OR of the bits of v − v, +0 iff v is finite): the floor of
     /// a stepper that must report a non-finite state rather than return it.
     #[inline(always)]
-    fn checked_forward_euler_body(&mut self, y: &[f64], dt: f64, y_new: &mut [f64]) -> bool {
+    fn checked_forward_euler(&mut self, y: &[f64], dt: f64, y_new: &mut [f64]) -> bool {
         let n = y.len();
         for i in [0, n - 1] {
             y_new[i] = y[i] + dt * lap(y, i, n);
@@ -195,7 +195,7 @@ impl Hand {
 
     /// ỹ₁ = y + Δt Ay, then y_new = ½y + ½(ỹ₁ + Δt Aỹ₁) in one pass.
     #[inline(always)]
-    fn fused_ssp_rk2_body(&mut self, y: &[f64], dt: f64, y_new: &mut [f64]) {
+    fn fused_ssp_rk2(&mut self, y: &[f64], dt: f64, y_new: &mut [f64]) {
         let y1 = &mut self.s[0];
         fused_pass(y, y, dt, y1, None);
         let n = y.len();
@@ -206,7 +206,7 @@ impl Hand {
 
     /// ỹ₁ = y + Δt Ay; y½ = ¾y + ¼(ỹ₁ + Δt Aỹ₁); y_new = ⅓y + ⅔(y½ + Δt Ay½).
     #[inline(always)]
-    fn fused_ssp_rk3_body(&mut self, y: &[f64], dt: f64, y_new: &mut [f64]) {
+    fn fused_ssp_rk3(&mut self, y: &[f64], dt: f64, y_new: &mut [f64]) {
         let [y1, yh] = &mut self.s;
         fused_pass(y, y, dt, y1, None);
         let n = y.len();
@@ -221,7 +221,7 @@ impl Hand {
     /// RK4 with each stage's argument written in the pass that evaluates
     /// the previous stage, and k₄ folded into the final sum.
     #[inline(always)]
-    fn fused_rk4_body(&mut self, y: &[f64], dt: f64, y_new: &mut [f64]) {
+    fn fused_rk4(&mut self, y: &[f64], dt: f64, y_new: &mut [f64]) {
         let [k1, k2, k3, _] = &mut self.k;
         let [s, s2] = &mut self.s;
         let h2 = 0.5 * dt;
@@ -302,21 +302,22 @@ impl pulp::WithSimd for Floor<'_> {
             y_new,
         } = self;
         match pass {
-            Pass::ForwardEuler => hand.fused_forward_euler_body(y, dt, y_new),
-            Pass::CheckedForwardEuler => return hand.checked_forward_euler_body(y, dt, y_new),
-            Pass::SspRk2 => hand.fused_ssp_rk2_body(y, dt, y_new),
-            Pass::SspRk3 => hand.fused_ssp_rk3_body(y, dt, y_new),
-            Pass::Rk4 => hand.fused_rk4_body(y, dt, y_new),
+            Pass::ForwardEuler => hand.fused_forward_euler(y, dt, y_new),
+            Pass::CheckedForwardEuler => return hand.checked_forward_euler(y, dt, y_new),
+            Pass::SspRk2 => hand.fused_ssp_rk2(y, dt, y_new),
+            Pass::SspRk3 => hand.fused_ssp_rk3(y, dt, y_new),
+            Pass::Rk4 => hand.fused_rk4(y, dt, y_new),
         }
         true
     }
 }
 
 impl Hand {
+    /// One step of floor `pass` (the answer is `checked_forward_euler`'s;
+    /// the others give `true`).
     fn run(&mut self, pass: Pass, y: &[f64], dt: f64, y_new: &mut [f64]) -> bool {
-        let hand = self;
         let floor = Floor {
-            hand,
+            hand: self,
             pass,
             y,
             dt,
@@ -328,31 +329,14 @@ impl Hand {
         }
         pulp::Arch::new().dispatch(floor)
     }
-    fn fused_forward_euler(&mut self, y: &[f64], dt: f64, y_new: &mut [f64]) {
-        self.run(Pass::ForwardEuler, y, dt, y_new);
-    }
-    fn checked_forward_euler(&mut self, y: &[f64], dt: f64, y_new: &mut [f64]) -> bool {
-        self.run(Pass::CheckedForwardEuler, y, dt, y_new)
-    }
-    fn fused_ssp_rk2(&mut self, y: &[f64], dt: f64, y_new: &mut [f64]) {
-        self.run(Pass::SspRk2, y, dt, y_new);
-    }
-    fn fused_ssp_rk3(&mut self, y: &[f64], dt: f64, y_new: &mut [f64]) {
-        self.run(Pass::SspRk3, y, dt, y_new);
-    }
-    fn fused_rk4(&mut self, y: &[f64], dt: f64, y_new: &mut [f64]) {
-        self.run(Pass::Rk4, y, dt, y_new);
-    }
 }
 
-type Fused = fn(&mut Hand, &[f64], f64, &mut [f64]);
-
 /// The methods and their fused floors.
-const FUSED: [(&str, Fused); 4] = [
-    ("forward_euler", Hand::fused_forward_euler),
-    ("ssp_rk2", Hand::fused_ssp_rk2),
-    ("ssp_rk3", Hand::fused_ssp_rk3),
-    ("rk4", Hand::fused_rk4),
+const FUSED: [(&str, Pass); 4] = [
+    ("forward_euler", Pass::ForwardEuler),
+    ("ssp_rk2", Pass::SspRk2),
+    ("ssp_rk3", Pass::SspRk3),
+    ("rk4", Pass::Rk4),
 ];
 
 /// Per-step cost at dimension n of every method, four ways.
@@ -375,7 +359,7 @@ fn one_method<St: Stepper<Heat1d>>(
     n: usize,
     id: &str,
     make: impl Fn() -> St,
-    fused: Fused,
+    fused: Pass,
 ) {
     let sys = Heat1d::with_coefficient(n, 1.0);
     let y0 = sys.y0();
@@ -391,7 +375,7 @@ fn one_method<St: Stepper<Heat1d>>(
     // The fused stepper path and the fused floor compute the same step.
     let (mut a, mut b) = (vec![0.0; n], vec![0.0; n]);
     st2.step_into(&sys, 0.0, DT, &y0, &mut a).unwrap();
-    fused(&mut hand, &y0, DT, &mut b);
+    hand.run(fused, &y0, DT, &mut b);
     let diff = a
         .iter()
         .zip(&b)
@@ -434,7 +418,7 @@ fn one_method<St: Stepper<Heat1d>>(
         || (),
         |_| {
             fresh(&mut hb.0);
-            fused(&mut hand, black_box(&hb.0), black_box(DT), &mut hb.1);
+            hand.run(fused, black_box(&hb.0), black_box(DT), &mut hb.1);
             std::mem::swap(&mut hb.0, &mut hb.1);
         },
     );
@@ -447,7 +431,12 @@ fn one_method<St: Stepper<Heat1d>>(
             || (),
             |_| {
                 fresh(&mut hc.0);
-                let ok = hand.checked_forward_euler(black_box(&hc.0), black_box(DT), &mut hc.1);
+                let ok = hand.run(
+                    Pass::CheckedForwardEuler,
+                    black_box(&hc.0),
+                    black_box(DT),
+                    &mut hc.1,
+                );
                 std::mem::swap(&mut hc.0, &mut hc.1);
                 ok
             },
@@ -520,7 +509,7 @@ fn through_solve(g: &mut Group<'_>, group: &str) {
                 let mut y = y0.clone();
                 let mut y_new = vec![0.0; BIG];
                 for _ in 0..SOLVE_STEPS {
-                    fused(&mut hand, &y, black_box(DT), &mut y_new);
+                    hand.run(fused, &y, black_box(DT), &mut y_new);
                     std::mem::swap(&mut y, &mut y_new);
                 }
                 y[0]
